@@ -42,7 +42,7 @@ class RigidMotion:
 
     @classmethod
     def about_axis(cls, origin: np.ndarray, axis: np.ndarray, angles: np.ndarray) -> RigidMotion:
-        """Rotations by ``angles`` (N,) rad about the line through ``origin`` along unit ``axis``."""
+        """Rotations by ``angles`` (N,) rad about the line through ``origin``, unit ``axis``."""
         R = Rotation.from_rotvec(np.outer(angles, axis)).as_matrix()
         t = origin - R @ origin
         return cls(R, t)

@@ -1,0 +1,109 @@
+"""The ``cadtoy`` command: check, analyze, synth and build (TOYSPEC.md "Commands").
+
+Exit statuses: 0 done, 2 bad input, 3 no feasible design, 1 any other failure. Bad input is
+reported one line per problem on standard error, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from collections.abc import Sequence
+
+from cadtoy import __version__
+from cadtoy.errors import InfeasibleError, SpecError
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="cadtoy", description="Motion-guided mechanical toy "
+                                 "modeling: from a designer's animation to a printable toy.")
+    ap.add_argument("--version", action="version", version=f"cadtoy {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    check = sub.add_parser("check", help="validate a toy spec")
+    check.add_argument("spec")
+    analyze = sub.add_parser("analyze", help="target analysis: periods, primitives, part "
+                             "candidates, driving axes")
+    analyze.add_argument("spec")
+    analyze.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    synth = sub.add_parser("synth", help="synthesize the mechanism (and its CAD)")
+    synth.add_argument("spec")
+    synth.add_argument("--out", help="output folder (default out/<name>)")
+    synth.add_argument("--seed", type=int, help="random seed (default options.seed)")
+    synth.add_argument("--iterations", type=int, help="annealing iterations "
+                       "(default options.iterations)")
+    synth.add_argument("--no-cad", action="store_true", help="skip CAD and mesh outputs")
+    synth.add_argument("--jobs", type=int, default=1, help="seeded restarts run in processes")
+    synth.add_argument("--from", dest="start", help="start from a previous mechanism.json")
+    build = sub.add_parser("build", help="CAD again from a mechanism.json, without synthesis")
+    build.add_argument("mechanism")
+    build.add_argument("--out", help="output folder (default: the mechanism's folder)")
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return _COMMANDS[args.command](args)
+    except SpecError as exc:
+        for line in exc.problems:
+            print(line, file=sys.stderr)
+        return 2
+    except InfeasibleError as exc:
+        print(f"cadtoy: {exc}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("cadtoy: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # the last line of defence: one line, no traceback
+        if os.environ.get("CADTOY_DEBUG"):
+            raise
+        print(f"cadtoy: internal error: {type(exc).__name__}: {exc} "
+              "(set CADTOY_DEBUG=1 for a traceback)", file=sys.stderr)
+        return 1
+
+
+def _load(path: str):
+    from cadtoy.spec import load_toy
+
+    toy = load_toy(path)
+    for w in toy.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    return toy
+
+
+def _check(args: argparse.Namespace) -> int:
+    toy = _load(args.spec)
+    print(f"{args.spec}: ok: {toy.name}, {len(toy.components)} components, "
+          f"{len(toy.handles)} handles, {toy.frames} frames")
+    return 0
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    from cadtoy.analysis import analyze_toy
+    from cadtoy.analysis.report import format_table, to_json
+
+    analysis = analyze_toy(_load(args.spec))
+    if args.json:
+        print(json.dumps(to_json(analysis), indent=2))
+    else:
+        print(format_table(analysis))
+    return 0
+
+
+def _synth(args: argparse.Namespace) -> int:
+    _load(args.spec)
+    print("cadtoy synth: not built yet (the synthesis issue has not landed)", file=sys.stderr)
+    return 1
+
+
+def _build(args: argparse.Namespace) -> int:
+    print("cadtoy build: not built yet (the CAD issue has not landed)", file=sys.stderr)
+    return 1
+
+
+_COMMANDS = {"check": _check, "analyze": _analyze, "synth": _synth, "build": _build}
+
+if __name__ == "__main__":
+    sys.exit(main())
