@@ -1,0 +1,290 @@
+"""Inverse kinematics of one feature chain over the cycle (paper 4.3).
+
+Targets are given in the chain anchor's frame-0 coordinates. What each connection asks:
+
+- translational: the handle point on the component is at the handle position (3 residuals);
+- rigid: the component's pose is the handle's pose, measured on the 8 corners of the component's
+  frame-0 AABB (the TOYSPEC error measure), weighted 1/sqrt(8) so a rigid handle counts as much
+  as one point;
+- slotted: the handle position lies on the slot, a line fixed in the lever through the handle's
+  frame-0 point along ``slot_direction`` (one-hinge chains only).
+
+One-DOF chains are solved in closed form, vectorised over frames (a hinge: the angle maximising
+sum w v.R(theta)q, an atan2; a slider: a projection). Longer chains use damped least squares
+(Wampler 1986) in its Levenberg-Marquardt form: Marquardt's diagonal scaling, so hinge (rad) and
+slider (mm) columns are damped alike, and a damping that shrinks while steps succeed (quadratic
+convergence where the target is reachable) and grows when they fail. Chains whose handles leave
+joints undetermined are refused when the chains are built (``FeatureChain.free_dof``).
+
+The reference solver goes frame by frame, each frame warm-started from the previous frame's
+solution (frame 0 from ``start[0]``, or the frame-0 pose), which keeps the elbow on the side it
+starts on. The fast one solves all frames at once, each from its ``start`` (the target joint
+values, or the previous solution), which keeps the elbow on the start's side. From the first
+frame that it jumps to by JUMP more than the start does (it landed on another branch), or that
+misses its target (from a poor start the solver can stall on a saddle, an arm stretched toward a
+target it could reach bent), the reference takes over, warm-started from the frame before. The
+reference stops at the first frame that misses its target: the chain is infeasible there.
+
+Nothing is clamped: a residual above ``tol`` (default 1e-3 of the box diagonal, about 0.2 mm in a
+200 mm box, below the 0.3 mm print clearance) or a joint value outside its limits makes the
+chain infeasible, reported with the first offending frame and the component.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cadtoy.kinematics.chain import FeatureChain, HandleMotion, slot_direction
+
+DAMPING = 1e-3  # initial Marquardt lambda, relative to the diagonal of J^T J
+MAX_ITERATIONS = 60
+MAX_HINGE_STEP = 0.5  # rad per iteration
+JUMP = {"hinge": 0.5, "slider": 0.05}  # rad, fraction of the box diagonal: a branch change
+
+
+@dataclass(frozen=True)
+class Infeasibility:
+    """Why a chain cannot follow its handles. ``kind``: "unreachable" (``value`` the residual,
+    mm, ``bound`` the tolerance), "limit" (``value`` the joint value, rad or mm, ``bound`` the
+    broken limit) or "singular" (the handle cannot turn the hinge: it is on its axis; ``value``
+    its distance from the axis, mm). ``frame`` is the first offending frame; ``component`` the
+    handle's component (unreachable) or the joint's (limit, singular)."""
+
+    frame: int
+    component: str
+    kind: str
+    value: float
+    bound: float
+
+    def __str__(self) -> str:
+        what = {
+            "unreachable": "handle unreachable, residual {v:.4g} mm > {b:.4g} mm",
+            "limit": "joint value {v:.4g} beyond its limit {b:.4g}",
+            "singular": "handle {v:.4g} mm from the hinge axis (< {b:.4g} mm) cannot turn it",
+        }[self.kind]
+        return f"frame {self.frame}: {self.component}: " + what.format(v=self.value, b=self.bound)
+
+
+@dataclass(frozen=True, eq=False)
+class IKResult:
+    """``values`` (N, dof) joint values relative to frame 0 (rad, mm), in ``chain.components``
+    order. ``residuals`` (N, H) per handle, mm: the point's distance from its target
+    (translational), the RMS corner distance (rigid), the distance from the slot line (slotted).
+    ``method``: "fixed" (no joint), "closed-form", "batched" or "sequential"; ``iterations``: DLS
+    iterations summed over frames (0 for the closed forms)."""
+
+    values: np.ndarray
+    residuals: np.ndarray
+    problems: tuple[Infeasibility, ...]
+    iterations: int
+    method: str
+
+    @property
+    def feasible(self) -> bool:
+        return not self.problems
+
+
+@dataclass(frozen=True, eq=False)
+class _Pairs:
+    """One handle's residual points: ``local`` (P, 3) frame-0 points on the component that must
+    reach ``goal`` (N, P, 3), anchor frame, each weighted ``weight``."""
+
+    local: np.ndarray
+    goal: np.ndarray
+    weight: float
+    node: int
+    slot: np.ndarray | None
+
+
+def solve_chain(
+    chain: FeatureChain,
+    targets: tuple[HandleMotion, ...],
+    *,
+    start: np.ndarray | None = None,
+    tol: float | None = None,
+) -> IKResult:
+    """Joint values of ``chain`` following ``targets`` (one per ``chain.handles``, in the anchor's
+    frame-0 coordinates) at every frame. ``start`` (N, dof): an initial guess per frame."""
+    if len(targets) != len(chain.handles):
+        raise ValueError(f"chain {chain.name!r} needs {len(chain.handles)} handle motions")
+    tol = 1e-3 * chain.scale if tol is None else tol
+    pairs = [_pairs(chain, i, m) for i, m in enumerate(targets)]
+    n = len(targets[0].points)
+    problems: list[Infeasibility] = []
+    iterations = 0
+    if chain.dof == 0:
+        q, method = np.zeros((n, 0)), "fixed"
+    elif chain.dof == 1:
+        q, method = _closed_form(chain, pairs, start, tol, problems), "closed-form"
+    elif start is None:
+        q, iterations = _sequential(chain, pairs, np.zeros(chain.dof), tol)
+        method = "sequential"
+    else:
+        start = np.asarray(start, float)
+        q, iterations = _dls(chain, pairs, start)
+        method = "batched"
+        first = _first_doubtful(chain, q, start, _residuals(chain, pairs, q), tol)
+        if first < n:  # the reference takes over from there, warm-started from the frame before
+            q0 = q[first - 1] if first else start[0]
+            q[first:], more = _sequential(chain, _frames(pairs, slice(first, None)), q0, tol)
+            iterations, method = iterations + more, "sequential"
+    residuals = _residuals(chain, pairs, q)
+    for handle, r in zip(chain.handles, residuals.T, strict=True):
+        bad = np.flatnonzero(r > tol)
+        if bad.size:
+            problems.append(Infeasibility(int(bad[0]), handle.component, "unreachable",
+                                          float(r[bad[0]]), tol))
+    for i, (name, joint) in enumerate(zip(chain.components, chain.joints, strict=True)):
+        if joint.limits is None:
+            continue
+        lo, hi = joint.limits
+        bad = np.flatnonzero((q[:, i] < lo - 1e-9) | (q[:, i] > hi + 1e-9))
+        if bad.size:
+            v = float(q[bad[0], i])
+            problems.append(Infeasibility(int(bad[0]), name, "limit", v, lo if v < lo else hi))
+    return IKResult(q, residuals, tuple(problems), iterations, method)
+
+
+def _pairs(chain: FeatureChain, i: int, motion: HandleMotion) -> _Pairs:
+    """The residual points of handle ``i`` driven by ``motion`` (anchor frame)."""
+    handle = chain.handles[i]
+    point = handle.point if motion.point is None else np.asarray(motion.point, float)
+    goal = np.asarray(motion.points, float)[:, None, :]
+    if handle.connection == "rigid":
+        if motion.rotations is None:
+            raise ValueError(f"rigid handle on {handle.component!r} needs rotations (N, 3, 3)")
+        R = np.asarray(motion.rotations, float)
+        local = chain.corners[i]
+        goal = np.einsum("nij,pj->npi", R, local - point) + goal
+        return _Pairs(local, goal, 1 / np.sqrt(len(local)), chain.nodes[i], None)
+    slot = slot_direction(chain.joints[0], point) if handle.connection == "slotted" else None
+    return _Pairs(point[None], goal, 1.0, chain.nodes[i], slot)
+
+
+def _closed_form(chain, pairs, start, tol, problems) -> np.ndarray:
+    """(N, 1) least-squares values of a one-joint chain; appends "singular" problems. The hinge
+    angle is unwrapped over the cycle, frame 0 within pi of ``start[0]`` (or 0)."""
+    joint, name = chain.joints[0], chain.components[0]
+    w = np.concatenate([np.full(len(p.local), p.weight**2) for p in pairs])
+    local = np.concatenate([p.local for p in pairs])  # (P, 3)
+    goal = np.concatenate([p.goal for p in pairs], axis=1)  # (N, P, 3)
+    a = joint.axis
+    if joint.type == "slider":
+        return (np.einsum("npi,i,p->n", goal - local, a, w) / w.sum())[:, None]
+    q = local - joint.origin
+    v = goal - joint.origin
+    q_perp = q - np.outer(q @ a, a)
+    A = np.einsum("npi,pi,p->n", v, q_perp, w)
+    B = np.einsum("npi,pi,p->n", v, np.cross(a, q), w)
+    if pairs[0].slot is not None:  # the handle must stay off the hinge axis
+        dist = np.linalg.norm(v[:, 0] - np.outer(v[:, 0] @ a, a), axis=1)
+    else:  # the handle point must be off the axis to turn it
+        dist = np.full(len(v), np.sqrt(w @ (q_perp**2).sum(1) / w.sum()))
+    bad = np.flatnonzero(dist < tol)
+    if bad.size:
+        problems.append(Infeasibility(int(bad[0]), name, "singular", float(dist[bad[0]]), tol))
+    theta = np.unwrap(np.arctan2(B, A))
+    ref = 0.0 if start is None else float(np.asarray(start)[0, 0])
+    theta += 2 * np.pi * np.round((ref - theta[0]) / (2 * np.pi))
+    return theta[:, None]
+
+
+def _positions(chain: FeatureChain, motions, p: _Pairs) -> np.ndarray:
+    """(F, P, 3) current positions of the handle's residual points."""
+    if p.node < 0:
+        return np.broadcast_to(p.local, (len(p.goal), *p.local.shape))
+    m = motions[p.node]
+    return p.local @ m.R.transpose(0, 2, 1) + m.t[:, None]
+
+
+def _residuals(chain: FeatureChain, pairs: list[_Pairs], q: np.ndarray) -> np.ndarray:
+    motions = chain.forward(q)
+    out = []
+    for p in pairs:
+        e = p.goal - _positions(chain, motions, p)  # (N, P, 3)
+        if p.slot is not None:
+            d = np.einsum("nij,j->ni", motions[p.node].R, p.slot)
+            e = e[:, 0] - np.einsum("ni,ni->n", e[:, 0], d)[:, None] * d
+            out.append(np.linalg.norm(e, axis=1))
+        else:
+            out.append(np.sqrt((e**2).sum(2).mean(1)))
+    return np.column_stack(out)
+
+
+def _dls(chain: FeatureChain, pairs: list[_Pairs], q: np.ndarray) -> tuple[np.ndarray, int]:
+    """Damped least squares (Levenberg-Marquardt: a step is kept only if it lowers |e|^2, else
+    the damping grows) on all frames of ``q`` (F, dof) at once, from ``q``. Returns the values
+    and the iterations summed over frames."""
+    q = q.copy()
+    hinge = np.array([j.type == "hinge" for j in chain.joints])
+    mu = np.full(len(q), DAMPING)
+    e, J = _linearise(chain, pairs, q)
+    cost = (e**2).sum(1)
+    active = np.ones(len(q), bool)
+    iterations = 0
+    for _ in range(MAX_ITERATIONS):
+        Jt = J.transpose(0, 2, 1)
+        JtJ = Jt @ J
+        diag = np.einsum("fii->fi", JtJ)
+        damp = mu[:, None] * diag + 1e-15 * diag.max(1, keepdims=True) + 1e-300
+        step = np.linalg.solve(JtJ + damp[:, :, None] * np.eye(chain.dof), Jt @ e[:, :, None])
+        step = step[:, :, 0]
+        big = np.abs(step[:, hinge]).max(1, initial=0.0)
+        step *= np.minimum(1.0, MAX_HINGE_STEP / np.maximum(big, 1e-300))[:, None]
+        trial = q + step
+        e_new, J_new = _linearise(chain, pairs, trial)
+        cost_new = (e_new**2).sum(1)
+        keep = active & (cost_new <= cost)
+        q[keep], e[keep], J[keep] = trial[keep], e_new[keep], J_new[keep]
+        cost[keep] = cost_new[keep]
+        mu = np.where(keep, np.maximum(mu / 10, 1e-15), mu * 10)
+        iterations += int(active.sum())
+        moved = (np.abs(step) * np.sqrt(diag)).max(1)  # mm
+        active &= ~(keep & (moved < 1e-10 * chain.scale)) & (mu < 1e12)
+        if not active.any():
+            break
+    return q, iterations
+
+
+def _linearise(chain: FeatureChain, pairs, q) -> tuple[np.ndarray, np.ndarray]:
+    """Stacked weighted residuals (F, m) and their Jacobian (F, m, dof) at values ``q``."""
+    motions = chain.forward(q)
+    es, Js = [], []
+    for p in pairs:
+        x = _positions(chain, motions, p)
+        es.append((p.weight * (p.goal - x)).reshape(len(q), -1))
+        Js.append((p.weight * chain.jacobian(motions, p.node, x)).reshape(len(q), -1, chain.dof))
+    return np.concatenate(es, 1), np.concatenate(Js, 1)
+
+
+def _sequential(chain, pairs, q0: np.ndarray, tol: float) -> tuple[np.ndarray, int]:
+    """The reference solver: frame by frame, each warm-started from the previous solution (frame
+    0 from ``q0`` (dof,)). It stops at the first frame that misses a target by more than ``tol``:
+    the later frames keep that frame's values."""
+    n = len(pairs[0].goal)
+    q = np.empty((n, chain.dof))
+    prev, iterations = np.asarray(q0, float)[None], 0
+    for j in range(n):
+        frame = _frames(pairs, slice(j, j + 1))
+        prev, it = _dls(chain, frame, prev)
+        q[j:] = prev[0]
+        iterations += it
+        if _residuals(chain, frame, prev).max() > tol:
+            break
+    return q, iterations
+
+
+def _frames(pairs: list[_Pairs], frames: slice) -> list[_Pairs]:
+    return [_Pairs(p.local, p.goal[frames], p.weight, p.node, p.slot) for p in pairs]
+
+
+def _first_doubtful(chain, q, start, residuals, tol) -> int:
+    """The first frame that misses its target, or that ``q`` jumps to by JUMP more than
+    ``start`` does (another branch); N if none."""
+    limit = np.array([JUMP[j.type] * (1.0 if j.type == "hinge" else chain.scale)
+                      for j in chain.joints])
+    jumps = (np.abs(np.diff(q, axis=0) - np.diff(start, axis=0)) > limit).any(1)
+    bad = np.flatnonzero((residuals > tol).any(1) | np.concatenate([[False], jumps]))
+    return int(bad[0]) if bad.size else len(q)
