@@ -1,0 +1,1 @@
+"""Benchmarks printed by ``make bench``: each module has ``run() -> list[tuple[str, float]]``."""

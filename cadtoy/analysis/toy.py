@@ -1,0 +1,21 @@
+"""Target analysis of a loaded toy: its handles' target trajectories, as the paper analyses them."""
+
+from __future__ import annotations
+
+from cadtoy.analysis.analyze import Analysis, HandleProbe, analyze
+from cadtoy.spec.model import Handle, Toy
+
+
+def handle_source(toy: Toy, handle: Handle):
+    """What to analyse for a handle: a probe for a rigid connection (the part drives the
+    component's orientation, so a handle on a rotation centre is perturbed), the plain target
+    trajectory (N, 3) for translational and slotted ones."""
+    if handle.connection != "rigid":
+        return handle.target(toy)
+    motion = toy.component(handle.component).motion
+    return HandleProbe(handle.point, lambda p: motion.apply(p[None])[:, 0])
+
+
+def analyze_toy(toy: Toy) -> Analysis:
+    """Analyse every handle of ``toy`` and initialise its driving axes (paper 5.2)."""
+    return analyze({h.name: handle_source(toy, h) for h in toy.handles}, toy.box)

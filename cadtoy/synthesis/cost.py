@@ -1,0 +1,89 @@
+"""The cost C = C_a + C_l + C_t of paper section 5.3 (Eqs. 5-7) and the soft collision term.
+
+Weights and thresholds are the paper's: w_p = 40; w1..w4 = 1, 5, 10, 5; δ = 1% of the box
+diagonal; w_T = w_P = 10. The soft collision term C_c = exp(α Σ D_i) takes the paper's
+α = 1e6 per metre (1e3 per mm of depth) and is capped at exp(50) so it stays finite; beyond the
+cap the annealer compares colliding states by their summed depth (see anneal.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+W_P = 40.0
+W_LAYOUT = (1.0, 5.0, 10.0, 5.0)
+W_TYPES = 10.0
+W_PARTS = 10.0
+ALPHA = 1e3  # per mm of penetration depth (the paper's 1e6 per metre)
+LOG_CAP = 50.0
+
+
+@dataclass(frozen=True)
+class CostTerms:
+    """The terms of one state's cost; ``total`` excludes the soft collision term."""
+
+    motion: float
+    layout: float
+    topology: float
+    collision: float = 0.0
+
+    @property
+    def total(self) -> float:
+        return self.motion + self.layout + self.topology
+
+    @property
+    def with_collision(self) -> float:
+        return self.total + self.collision
+
+
+def motion_cost(handle_sim: np.ndarray, handle_target: np.ndarray, t_sim: np.ndarray,
+                t_target: np.ndarray, R_sim: np.ndarray, R_target: np.ndarray) -> float:
+    """Eq. 5. ``handle_*`` (H, N, 3): initial handle points carried by the simulated and the
+    target motions; ``t_*`` (C, N, 3) component translations; ``R_*`` (C, N, 3, 3) rotations.
+    ||log(q_sim⁻¹ q_target)|| is half the relative rotation angle (rad)."""
+    c = W_P * float(np.sum((handle_sim - handle_target) ** 2))
+    c += float(np.sum((t_sim - t_target) ** 2))
+    rel = np.einsum("cnji,cnjk->cnik", R_sim, R_target)
+    cos = np.clip((np.trace(rel, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
+    return c + float(np.sum((np.arccos(cos) / 2.0) ** 2))
+
+
+def sigmoid(d: np.ndarray) -> np.ndarray:
+    return 1.0 / (1.0 + np.exp(np.clip(8.0 * d, -60, 60)))
+
+
+def axis_layout_cost(centers: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                     walls: tuple[float, float], delta: float) -> float:
+    """The second and third terms of Eq. 6 for one driving axis. ``centers``, ``lo``, ``hi``
+    (m,) are the x of the parts' AABB centres and sides; ``walls`` the axis ends, mm."""
+    if len(centers) == 0:
+        return 0.0
+    order = np.argsort(centers)
+    l = np.concatenate([[walls[0]], centers[order], [walls[1]]])
+    spread = float(np.sum((l[2:] + l[:-2] - 2.0 * l[1:-1]) ** 2))
+    gaps = lo[order][1:] - hi[order][:-1]
+    g = np.maximum(np.abs(gaps), 1e-3 * delta)
+    near = float(np.sum(sigmoid(g / delta) * np.exp(np.minimum(delta / g, 600.0))))
+    return W_LAYOUT[1] * spread + W_LAYOUT[2] * near
+
+
+def layout_cost(axis_shift: np.ndarray, per_axis: float, handle_shift: np.ndarray) -> float:
+    """Eq. 6: ``axis_shift`` (n, 2) yz moves of the axes from their initial place, ``per_axis``
+    the summed `axis_layout_cost`, ``handle_shift`` (H, 3) handle moves on their components."""
+    return (W_LAYOUT[0] * float(np.sum(axis_shift ** 2)) + per_axis
+            + W_LAYOUT[3] * float(np.sum(handle_shift ** 2)))
+
+
+def topology_cost(part_types: list[str]) -> float:
+    """Eq. 7: w_T · (number of part types) + w_P · (number of parts)."""
+    return W_TYPES * len(set(part_types)) + W_PARTS * len(part_types)
+
+
+def collision_cost(depths: list[float]) -> float:
+    """C_c = exp(α Σ D_i) for depths D_i in mm, capped at exp(LOG_CAP); 0 when nothing
+    collides."""
+    if not depths:
+        return 0.0
+    return float(np.exp(min(ALPHA * float(np.sum(depths)), LOG_CAP)))
