@@ -93,9 +93,21 @@ def _analyze(args: argparse.Namespace) -> int:
 
 
 def _synth(args: argparse.Namespace) -> int:
-    _load(args.spec)
-    print("cadtoy synth: not built yet (the synthesis issue has not landed)", file=sys.stderr)
-    return 1
+    from pathlib import Path
+
+    from cadtoy.synthesis.outputs import check_out_dir
+
+    toy = _load(args.spec)
+    out = Path(args.out or f"out/{toy.name}")
+    check_out_dir(out)
+    problems = [f"--{k}: must be >= {lo}, got {v}" for k, v, lo in
+                (("seed", args.seed, 0), ("iterations", args.iterations, 0), ("jobs", args.jobs, 1))
+                if v is not None and v < lo]
+    if problems:
+        raise SpecError(problems)
+    from cadtoy.synthesis.run import run_synth
+
+    return run_synth(toy, out, args.seed, args.iterations, args.no_cad, args.jobs)
 
 
 def _build(args: argparse.Namespace) -> int:

@@ -1,85 +1,65 @@
 """Collisions between mechanism parts over the whole cycle (python-fcl on primitive proxies).
 
-Each part's swept envelope is a few proxies (boxes, cylinders, convex hulls) with per-frame
-world transforms. A swept-AABB test prunes pairs first, per-frame AABBs prune frames, and fcl
-decides the rest, giving penetration depths for the soft collision term (paper 5.3). Pair results
-are cached, so a move re-tests only the parts it touched.
+Each part's swept envelope is a few `cadtoy.mechanisms.proxies.Proxy` solids (boxes, cylinders,
+convex hulls) posed per frame in the part's local frame; a `Body` places them in the world. A
+swept-AABB test prunes pairs, per-frame AABBs prune frames, and fcl decides the rest, giving
+penetration depths for the soft collision term (paper 5.3). Pair results are cached, so a move
+re-tests only the parts it touched.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import fcl
 import numpy as np
 from scipy.spatial import ConvexHull
 
+from cadtoy.mechanisms.proxies import Proxy
+
 _REQUEST = fcl.CollisionRequest(num_max_contacts=1, enable_contact=True)
 
 
-@dataclass(frozen=True, eq=False)
-class WorldProxy:
-    """One proxy in world coordinates. ``kind`` box | cylinder | convex; ``dims`` (3,) full box
-    extents, or (radius, height, 0) for a cylinder along its local z; ``vertices`` (V, 3) local
-    points of a convex hull; ``R`` (N, 3, 3) and ``t`` (N, 3) per-frame pose."""
-
-    kind: str
-    dims: np.ndarray
-    R: np.ndarray
-    t: np.ndarray
-    vertices: np.ndarray | None = None
-
-    def local_points(self) -> np.ndarray:
-        """(K, 3) points whose hull bounds the proxy in its local frame."""
-        if self.kind == "convex":
-            return self.vertices
-        if self.kind == "box":
-            h = self.dims / 2
-        else:
-            h = np.array([self.dims[0], self.dims[0], self.dims[1] / 2])
-        return np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
-
-    def frame_bounds(self) -> np.ndarray:
-        """(N, 2, 3) per-frame world AABB."""
-        pts = np.einsum("nij,kj->nki", self.R, self.local_points()) + self.t[:, None, :]
-        return np.stack([pts.min(1), pts.max(1)], axis=1)
-
-    def geometry(self):
-        if self.kind == "box":
-            return fcl.Box(*self.dims)
-        if self.kind == "cylinder":
-            return fcl.Cylinder(float(self.dims[0]), float(self.dims[1]))
-        hull = ConvexHull(self.vertices)
-        faces = np.hstack([np.full((len(hull.simplices), 1), 3), hull.simplices]).ravel()
-        return fcl.Convex(self.vertices, len(hull.simplices), faces)
+def _geometry(p: Proxy):
+    if p.kind == "box":
+        return fcl.Box(*p.dims)
+    if p.kind == "cylinder":
+        return fcl.Cylinder(float(p.dims[0]), float(p.dims[1]))
+    hull = ConvexHull(p.vertices)
+    faces = np.hstack([np.full((len(hull.simplices), 1), 3), hull.simplices]).ravel()
+    return fcl.Convex(np.asarray(p.vertices, float), len(hull.simplices), faces)
 
 
 @dataclass(eq=False)
 class Body:
-    """A part's proxies, with their per-frame bounds computed once."""
+    """A part's proxies moved by ``offset`` (3,) from the part's local frame to the world."""
 
-    proxies: list[WorldProxy]
-    bounds: np.ndarray = field(init=False)  # (P, N, 2, 3)
-    objects: list = field(init=False)
+    proxies: list[Proxy]
+    offset: np.ndarray
+    bounds: np.ndarray = field(init=False)  # (P, N, 2, 3) world AABB per proxy and frame
 
     def __post_init__(self):
-        self.bounds = np.stack([p.frame_bounds() for p in self.proxies])
-        self.objects = [fcl.CollisionObject(p.geometry()) for p in self.proxies]
+        self.bounds = np.stack([p.aabb() for p in self.proxies]) + self.offset
 
-    @property
+    @cached_property
+    def objects(self) -> list:
+        """fcl objects, built only for bodies whose bounds meet another's."""
+        return [fcl.CollisionObject(_geometry(p)) for p in self.proxies]
+
+    @cached_property
     def swept(self) -> np.ndarray:
-        """(2, 3) AABB over every proxy and frame."""
+        """(2, 3) AABB over every proxy and frame, world, mm."""
         return np.array([self.bounds[:, :, 0].min((0, 1)), self.bounds[:, :, 1].max((0, 1))])
 
 
-def _overlap(a: np.ndarray, b: np.ndarray, margin: float = 0.0) -> np.ndarray:
+def _overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """AABBs (..., 2, 3) -> (...) bool overlap."""
-    return np.all((a[..., 0, :] <= b[..., 1, :] + margin) & (b[..., 0, :] <= a[..., 1, :] + margin),
-                  axis=-1)
+    return np.all((a[..., 0, :] < b[..., 1, :]) & (b[..., 0, :] < a[..., 1, :]), axis=-1)
 
 
 def pair_depth(a: Body, b: Body) -> float:
-    """Sum over frames of the deepest penetration between the two bodies (0 when apart), mm."""
+    """Sum over frames of the deepest proxy penetration between two bodies (0 when apart), mm."""
     if not _overlap(a.swept, b.swept):
         return 0.0
     total = 0.0
@@ -87,44 +67,47 @@ def pair_depth(a: Body, b: Body) -> float:
         for k, pb in enumerate(b.proxies):
             frames = np.flatnonzero(_overlap(a.bounds[i], b.bounds[k]))
             oa, ob = a.objects[i], b.objects[k]
-            for j in frames:
-                oa.setTransform(fcl.Transform(pa.R[j], pa.t[j]))
-                ob.setTransform(fcl.Transform(pb.R[j], pb.t[j]))
+            deepest = np.zeros(len(frames))
+            for n, j in enumerate(frames):
+                oa.setTransform(fcl.Transform(pa.R[j], pa.t[j] + a.offset))
+                ob.setTransform(fcl.Transform(pb.R[j], pb.t[j] + b.offset))
                 res = fcl.CollisionResult()
                 if fcl.collide(oa, ob, _REQUEST, res):
-                    total += max((c.penetration_depth for c in res.contacts), default=1e-6)
+                    deepest[n] = max((c.penetration_depth for c in res.contacts), default=1e-6)
+            total += float(deepest.sum())
     return total
 
 
 @dataclass
 class CollisionWorld:
     """Parts' bodies and cached pairwise depths. ``ignored`` holds pairs (sorted name tuples)
-    whose contact is intended (parts of one decomposed motion, meshing gears)."""
+    whose contact is intended (the two parts of a decomposed motion)."""
 
     bodies: dict[str, Body] = field(default_factory=dict)
-    ignored: set[tuple[str, str]] = field(default_factory=set)
+    ignored: frozenset[tuple[str, str]] = frozenset()
     _depth: dict[tuple[str, str], float] = field(default_factory=dict)
 
     def set(self, name: str, body: Body) -> None:
         self.bodies[name] = body
-        for key in [k for k in self._depth if name in k]:
-            del self._depth[key]
+        self._forget(name)
 
     def remove(self, name: str) -> None:
         self.bodies.pop(name, None)
+        self._forget(name)
+
+    def _forget(self, name: str) -> None:
         for key in [k for k in self._depth if name in k]:
             del self._depth[key]
 
     def depths(self) -> dict[tuple[str, str], float]:
-        """Penetration depth per colliding pair (pairs with 0 left out)."""
+        """Penetration depth per colliding pair (pairs that do not collide left out)."""
         names = sorted(self.bodies)
         for i, a in enumerate(names):
             for b in names[i + 1:]:
                 key = (a, b)
-                if key in self.ignored or key in self._depth:
-                    continue
-                self._depth[key] = pair_depth(self.bodies[a], self.bodies[b])
-        return {k: d for k, d in self._depth.items() if d > 0 and k not in self.ignored}
+                if key not in self.ignored and key not in self._depth:
+                    self._depth[key] = pair_depth(self.bodies[a], self.bodies[b])
+        return {k: d for k, d in self._depth.items() if d > 0}
 
     def copy(self) -> CollisionWorld:
-        return CollisionWorld(dict(self.bodies), set(self.ignored), dict(self._depth))
+        return CollisionWorld(dict(self.bodies), self.ignored, dict(self._depth))

@@ -1,0 +1,141 @@
+"""Simulated annealing over the design (paper 5.1, 5.4, 5.5).
+
+f(x) = exp(-C(x)/T), a proposal accepted with probability min(1, f(x')/f(x)); T = 10, × 0.9
+every 300 iterations; moves 0.7 shape / 0.2 layout / 0.1 topology; a type change is judged after
+150 delayed-rejection shape moves on the new part; constrained sampling after each shape move;
+per-part adaptive Gaussians from the best 30% every 300 iterations. Collision-freedom and IK
+feasibility are hard constraints; a start that violates them is first driven out of violation
+by the soft term (states compared by (IK problems, collision depth) first).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from cadtoy.synthesis.design import Design
+from cadtoy.synthesis.evaluate import Evaluation, Evaluator
+from cadtoy.synthesis.moves import Proposals
+
+T0 = 10.0
+COOLING = 0.9
+STAGE = 300
+MOVE_ODDS = (0.7, 0.2, 0.1)
+DELAYED = 150
+
+
+@dataclass(frozen=True, eq=False)
+class AnnealResult:
+    """The best state found. ``history`` (iterations,) is the best feasible cost after each
+    iteration (inf before the first feasible state); ``evaluations`` counts full evaluations."""
+
+    best: Evaluation
+    iterations: int
+    evaluations: int
+    accepted: int
+    history: np.ndarray
+    stop: str
+
+
+class Progress:
+    """A one-line progress bar on stderr when it is a terminal; silent otherwise."""
+
+    def __init__(self, total: int, enabled: bool | None = None):
+        self.total = total
+        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+
+    def show(self, i: int, T: float, best: float) -> None:
+        if self.enabled and (i % 25 == 0 or i == self.total):
+            width = 30
+            done = int(width * i / max(self.total, 1))
+            sys.stderr.write(f"\r[{'#' * done}{'.' * (width - done)}] {i}/{self.total} "
+                             f"T={T:.3g} best={best:.6g}   ")
+            if i == self.total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _better(new: Evaluation, cur: Evaluation, T: float, rng: np.random.Generator,
+            hard: bool) -> bool:
+    """Metropolis acceptance; in the escape phase, less violation always wins."""
+    if hard:
+        if not new.feasible:
+            return False
+    elif new.violation != cur.violation:
+        return new.violation < cur.violation
+    d = new.terms.with_collision - cur.terms.with_collision
+    return d <= 0 or rng.random() < np.exp(-d / T)
+
+
+def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations: int,
+           rng: np.random.Generator, progress: Progress | None = None) -> AnnealResult:
+    """Run ``iterations`` proposals from ``start``; returns the best feasible state (or the
+    least violating one when none was feasible)."""
+    cur = evaluator.evaluate(start)
+    hard = cur.feasible
+    best = cur
+    evaluations, accepted = 1, 0
+    history = np.full(iterations, np.inf)
+    T = T0
+    i = 0
+    while i < iterations:
+        if i and i % STAGE == 0:
+            T *= COOLING
+            proposals.adapt()
+        kind = rng.choice(3, p=MOVE_ODDS)
+        design = None
+        if kind == 0:
+            p = cur.design.parts[int(rng.integers(len(cur.design.parts)))]
+            new_part = proposals.shape(cur.design, p)
+            design = None if new_part is None else cur.design.with_part(new_part)
+        elif kind == 1:
+            design = proposals.layout(cur.design)
+        else:
+            design = _type_change(proposals, cur.design, rng)
+        if design is not None:
+            new = evaluator.evaluate(design, cur)
+            evaluations += 1
+            if kind == 0:
+                proposals.record(new_part, new.terms.with_collision)
+            if _better(new, cur, T, rng, hard):
+                cur = new
+                accepted += 1
+                hard = hard or cur.feasible
+        if cur.feasible and (not best.feasible or cur.terms.total < best.terms.total):
+            best = cur
+        elif not best.feasible and cur.violation < best.violation:
+            best = cur
+        history[i] = best.terms.total if best.feasible else np.inf
+        i += 1
+        if progress is not None:
+            progress.show(i, T, best.terms.total)
+    stop = "iterations done" if best.feasible else "no feasible state found"
+    return AnnealResult(best, iterations, evaluations, accepted, history, stop)
+
+
+def _type_change(proposals: Proposals, design: Design, rng: np.random.Generator
+                 ) -> Design | None:
+    """A type change with delayed rejection: the new part, fitted afresh, gets ``DELAYED``
+    greedy Gaussian shape moves on its own handle error (Eq. 3, paper 5.4) before the whole
+    design is judged. The inner moves touch one part's handles only and count as one iteration."""
+    new = proposals.type_change(design)
+    if new is None:
+        return None
+    part = new.part
+    theta = design.axis(new.axis).angles(proposals.toy.times)
+    target = proposals.target(design, new)
+    specs = proposals.specs(part)
+    sigma = proposals.default_sigma(part)
+    v = part.vector()
+    err = float(((part.handle(theta) - target) ** 2).sum())
+    for _ in range(DELAYED):
+        i = int(rng.integers(len(v)))
+        w = v.copy()
+        w[i] = np.clip(w[i] + rng.normal(0.0, sigma[i]), specs[i].lo, specs[i].hi)
+        moved = part.with_vector(w)
+        e = float(((moved.handle(theta) - target) ** 2).sum())
+        if e < err and not moved.violations():
+            part, v, err = moved, w, e
+    return design.with_part(new.replace(part=part))

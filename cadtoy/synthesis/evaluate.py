@@ -1,0 +1,147 @@
+"""Evaluate a design: forward kinematics of every part, IK of the feature chains, the cost terms
+of paper 5.3 and the collisions. Results of parts that did not change are reused."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cadtoy.kinematics import HandleMotion, Simulation, simulate
+from cadtoy.spec.model import Toy
+from cadtoy.synthesis import cost
+from cadtoy.synthesis.collision import Body, CollisionWorld
+from cadtoy.synthesis.design import Design, PlacedPart
+
+
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    """One design, simulated and scored. ``motions`` are the handle motions by component;
+    ``depths`` the colliding part pairs with their summed penetration depth, mm."""
+
+    design: Design
+    motions: dict[str, HandleMotion]
+    sim: Simulation | None
+    terms: cost.CostTerms
+    depths: dict[tuple[str, str], float]
+    world: CollisionWorld
+    problems: tuple[str, ...]
+
+    @property
+    def collisions(self) -> int:
+        return len(self.depths)
+
+    @property
+    def feasible(self) -> bool:
+        """No collision and every chain IK-feasible: the paper's hard constraints."""
+        return not self.depths and not self.problems
+
+    @property
+    def violation(self) -> tuple[int, float]:
+        """(IK problems and handles out of their regions, summed collision depth): what the
+        escape phase drives to (0, 0)."""
+        return (len(self.problems), float(sum(self.depths.values())))
+
+
+class Evaluator:
+    """Scores designs of one toy. ``initial_axes`` are the c*_i of Eq. 6, (n, 2) y, z by name."""
+
+    def __init__(self, toy: Toy, initial_axes: dict[str, np.ndarray],
+                 ignored_pairs: frozenset[tuple[str, str]] = frozenset()):
+        self.toy = toy
+        self.times = toy.times
+        self.delta = 0.01 * toy.box.diagonal
+        self.region_tol = 1e-3 * toy.box.diagonal  # a fitted handle may miss a flat region
+        self.initial_axes = initial_axes
+        self.ignored = ignored_pairs
+        self.handles = {h.component: h for h in toy.handles}
+        self.p_star = {h.component: h.point for h in toy.handles}
+        self.target_handle = np.stack([h.target(toy) for h in toy.handles])
+        self.t_target = np.stack([c.motion.t for c in toy.components])
+        self.R_target = np.stack([c.motion.R for c in toy.components])
+        self._theta: dict[tuple, np.ndarray] = {}
+
+    def theta(self, design: Design, axis: str) -> np.ndarray:
+        a = design.axis(axis)
+        key = (a.name, a.turns)
+        if key not in self._theta:
+            self._theta[key] = a.angles(self.times)
+        return self._theta[key]
+
+    def handle_motion(self, design: Design, p: PlacedPart) -> HandleMotion:
+        """The motion the part gives its handle: world, or the parent's frame-0 coordinates for a
+        decomposed component (the same numbers at frame 0)."""
+        theta = self.theta(design, p.axis)
+        points = p.part.handle(theta) + design.offset(p)
+        rigid = self.handles[p.drives].connection == "rigid"
+        return HandleMotion(points, p.part.pose(theta) if rigid else None, point=points[0])
+
+    def body(self, design: Design, p: PlacedPart) -> Body:
+        return Body(p.part.proxies(self.theta(design, p.axis)), design.offset(p))
+
+    def evaluate(self, design: Design, previous: Evaluation | None = None) -> Evaluation:
+        """Score ``design``, reusing the motions, IK and collision tests of ``previous`` for the
+        parts that are the same objects on unmoved axes."""
+        same = set()
+        if previous is not None:
+            old = {p.name: p for p in previous.design.parts}
+            for p in design.parts:
+                q = old.get(p.name)
+                if q is p and previous.design.axis(p.axis) == design.axis(p.axis) and (
+                        p.to_axis is None or
+                        previous.design.axis(p.to_axis) == design.axis(p.to_axis)):
+                    same.add(p.name)
+        motions: dict[str, HandleMotion] = {}
+        world = previous.world.copy() if previous is not None else CollisionWorld(
+            ignored=self.ignored)
+        for name in list(world.bodies):
+            if name not in {p.name for p in design.parts}:
+                world.remove(name)
+        problems: list[str] = []
+        for p in design.parts:
+            if p.drives is not None:
+                motions[p.drives] = (previous.motions[p.drives] if p.name in same
+                                     else self.handle_motion(design, p))
+                region = self.handles[p.drives].region
+                if not region.contains(motions[p.drives].point, tol=self.region_tol):
+                    problems.append(f"{p.name}: the handle left the region of {p.drives}")
+            if p.name not in same:
+                world.set(p.name, self.body(design, p))
+        depths = world.depths()
+        sim = None
+        if len(motions) == len(self.handles):
+            sim = simulate(self.toy, motions, previous=previous.sim if previous else None)
+            problems += [str(x) for x in sim.problems]
+        else:
+            missing = sorted(set(self.handles) - set(motions))
+            problems.append(f"no part drives {', '.join(missing)}")
+        terms = self.terms(design, sim, motions, depths, world)
+        return Evaluation(design, motions, sim, terms, depths, world, tuple(problems))
+
+    def terms(self, design: Design, sim: Simulation | None, motions: dict[str, HandleMotion],
+              depths: dict, world: CollisionWorld) -> cost.CostTerms:
+        comps = self.toy.components
+        if sim is None:
+            motion = float("inf")
+        else:
+            handle_sim = np.stack([sim.motions[h.component].apply(h.point[None])[:, 0]
+                                   for h in self.toy.handles])
+            motion = cost.motion_cost(
+                handle_sim, self.target_handle,
+                np.stack([sim.motions[c.name].t for c in comps]), self.t_target,
+                np.stack([sim.motions[c.name].R for c in comps]), self.R_target)
+        shift = np.array([a.position - self.initial_axes[a.name] for a in design.axes])
+        per_axis = 0.0
+        for a in design.axes:
+            on = design.on_axis(a.name)
+            if not on:
+                continue
+            ext = np.array([world.bodies[p.name].swept[:, 0] for p in on])
+            per_axis += cost.axis_layout_cost(ext.mean(1), ext[:, 0], ext[:, 1],
+                                              (a.x_lo, a.x_hi), self.delta)
+        handle_shift = np.array([motions[c].point - self.p_star[c] for c in motions]
+                                ).reshape(-1, 3)
+        layout = cost.layout_cost(shift, per_axis, handle_shift)
+        topology = cost.topology_cost([p.type for p in design.parts])
+        return cost.CostTerms(motion, layout, topology,
+                              cost.collision_cost(list(depths.values())))

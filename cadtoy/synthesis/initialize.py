@@ -1,0 +1,149 @@
+"""The annealer's starting point (paper 5.2): driving axes from the target analysis, the best
+fitting part for every handle, belt-pulleys between split axes, and motion decomposition."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from cadtoy.analysis import Analysis, analyze_toy
+from cadtoy.kinematics import decompose, needs_decomposition, slot_drive
+from cadtoy.mechanisms.fitting import FitResult, candidates_for, fit_part
+from cadtoy.spec.model import Handle, Toy
+from cadtoy.synthesis.design import AxisState, Design, PlacedPart
+
+SLOT_DRIVES = {"linear_y": np.array([0.0, 1.0, 0.0]), "linear_z": np.array([0.0, 0.0, 1.0])}
+
+
+@dataclass(frozen=True, eq=False)
+class Initial:
+    """The start of the search: the toy (decomposition may add handles and ``options.decompose``
+    entries), its analysis, the design, every handle's part target and fit, and warnings."""
+
+    toy: Toy
+    analysis: Analysis
+    design: Design
+    targets: dict[str, np.ndarray]  # component -> (N, 3) target of its part's handle
+    categories: dict[str, str]  # component -> motion category its part makes
+    fits: dict[str, FitResult]
+    warnings: tuple[str, ...]
+
+
+def axes_from(analysis: Analysis) -> tuple[AxisState, ...]:
+    return tuple(AxisState(a.name, a.y, a.z, a.x_lo, a.x_hi, Fraction(a.k or 1), a.main,
+                           a.parent) for a in analysis.axes)
+
+
+def part_target(toy: Toy, handle: Handle, point: np.ndarray) -> np.ndarray:
+    """(N, 3) trajectory of ``point`` (frame 0) carried by the handle component's target motion:
+    world, or the parent's frame-0 coordinates for a decomposed component."""
+    comp = toy.component(handle.component)
+    motion = comp.motion
+    if handle.component in toy.options.decompose:
+        motion = toy.component(comp.parent).motion.inverse().compose(motion)
+    return motion.apply(np.asarray(point, float)[None])[:, 0]
+
+
+def _options(toy: Toy, handle: Handle, analysis: Analysis) -> list[tuple[str, np.ndarray]]:
+    """(category, target (N, 3)) pairs the handle's part may be fitted to."""
+    h = analysis.handle(handle.name)
+    if handle.connection == "slotted":
+        out = []
+        for category, direction in SLOT_DRIVES.items():
+            try:
+                out.append((category, slot_drive(toy, handle.component, direction)))
+            except ValueError:
+                continue
+        return out
+    point = handle.point + (h.offset if h.offset is not None else 0.0)
+    category = h.category if h.category in _categories() else h.nearest
+    if category is None:  # a static handle: any linear part standing still will do
+        category = "linear_y"
+    return [(category, part_target(toy, handle, point))]
+
+
+def _categories() -> tuple[str, ...]:
+    from cadtoy.mechanisms.fitting import CANDIDATES
+
+    return tuple(CANDIDATES)
+
+
+def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[str, np.ndarray]],
+               rng: np.random.Generator) -> tuple[str, np.ndarray, float, FitResult] | None:
+    """The best feasible (category, target, mount x, fit) over the handle's candidate parts."""
+    theta = axis.angles(toy.times)
+    best = None
+    for category, target in options:
+        s = float(target[:, 0].mean())
+        local = target - np.array([s, axis.y, axis.z])
+        for part_type, follower in candidates_for(category):
+            if part_type not in toy.options.parts:
+                continue
+            try:
+                fit = fit_part(part_type, follower, local, theta, toy.box.size, rng)
+            except ValueError:
+                continue
+            key = (not fit.feasible, fit.rms_mm)
+            if best is None or key < best[0]:
+                best = (key, (category, target, s, fit))
+    return None if best is None else best[1]
+
+
+def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
+    """Analyse, build axes, fit a part to every handle; decompose chains whose single part fits
+    worse than N·δ_f (paper 5.2) and start again on the decomposed toy."""
+    warnings: list[str] = []
+    while True:
+        analysis = analyze_toy(toy)
+        axes = axes_from(analysis)
+        main = next(a for a in axes if a.main)
+        parts, targets, cats, fits = [], {}, {}, {}
+        redo = None
+        for handle in toy.handles:
+            a_an = analysis.axis_of(handle.name)
+            axis = next(a for a in axes if a.name == a_an.name) if a_an is not None else main
+            found = fit_handle(toy, handle, axis, _options(toy, handle, analysis), rng)
+            if found is None:
+                raise ValueError(f"{handle.component}: no allowed part type can make its motion "
+                                 f"(options.parts = {list(toy.options.parts)})")
+            category, target, s, fit = found
+            sqrt_e = fit.rms_mm * np.sqrt(toy.frames)
+            if (handle.component not in toy.options.decompose
+                    and needs_decomposition(sqrt_e, toy, handle.component)):
+                redo = handle.component
+                break
+            if not fit.feasible:
+                warnings.append(f"{handle.component}: the best part ({fit.part.TYPE}) breaks "
+                                f"its constraints: {'; '.join(fit.violations)}")
+            n = sum(p.type == fit.part.TYPE for p in parts) + 1
+            parts.append(PlacedPart(f"{fit.part.TYPE}-{n}", fit.part, axis.name, s,
+                                    drives=handle.component))
+            targets[handle.component], cats[handle.component] = target, category
+            fits[handle.component] = fit
+        if redo is None:
+            break
+        warnings.append(f"{redo}: one part cannot make its motion, so it is decomposed into its "
+                        "parent's motion and its own relative to the parent")
+        toy = decompose(toy, redo).toy
+    design = Design(axes, tuple(parts) + belts(axes))
+    return Initial(toy, analysis, design, targets, cats, fits, tuple(warnings))
+
+
+def belts(axes: tuple[AxisState, ...]) -> tuple[PlacedPart, ...]:
+    """A belt-pulley from each belt-driven axis's parent to it (paper 5.2)."""
+    out = []
+    for a in axes:
+        if a.parent is None:
+            continue
+        from cadtoy.mechanisms.belt_pulley import BeltPulley
+
+        parent = next(p for p in axes if p.name == a.parent)
+        ratio = a.turns / parent.turns
+        pulley = BeltPulley.for_ratio(ratio, parent.position, a.position)
+        x = a.x_lo if abs(a.x_lo - parent.x_lo) < abs(a.x_hi - parent.x_hi) else a.x_hi
+        out.append(PlacedPart(f"belt_pulley-{len(out) + 1}", pulley, parent.name,
+                              float(x), to_axis=a.name))
+    return tuple(out)
+
