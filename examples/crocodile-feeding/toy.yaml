@@ -80,4 +80,7 @@ handles:
 - component: jaw
   connection: slotted
   point: [170, 121, 80]
-options: {seed: 0, iterations: 3000}
+options:
+  seed: 0
+  iterations: 3000
+  decompose: [boy]
