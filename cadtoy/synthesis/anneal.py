@@ -92,8 +92,10 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
             design = None if new_part is None else cur.design.with_part(new_part)
         elif kind == 1:
             design = proposals.layout(cur.design)
-        else:
+        elif rng.random() < 0.5:
             design = _type_change(proposals, cur.design, rng)
+        else:
+            design = proposals.split_or_merge(cur.design)
         if design is not None:
             new = evaluator.evaluate(design, cur)
             evaluations += 1

@@ -40,7 +40,7 @@ class Body:
     bounds: np.ndarray = field(init=False)  # (P, N, 2, 3) world AABB per proxy and frame
 
     def __post_init__(self):
-        self.bounds = np.stack([p.aabb() for p in self.proxies]) + self.offset
+        self.bounds = np.stack([_aabb(p) for p in self.proxies]) + self.offset
 
     @cached_property
     def objects(self) -> list:
@@ -51,6 +51,23 @@ class Body:
     def swept(self) -> np.ndarray:
         """(2, 3) AABB over every proxy and frame, world, mm."""
         return np.array([self.bounds[:, :, 0].min((0, 1)), self.bounds[:, :, 1].max((0, 1))])
+
+
+def _aabb(p: Proxy) -> np.ndarray:
+    """(N, 2, 3) per-frame AABB, local frame, in closed form for boxes and cylinders (the
+    exact bounds of the solid; a static proxy is bounded once)."""
+    R = p.R[:1] if p.static else p.R
+    if p.kind == "box":
+        half = np.abs(R) @ (np.asarray(p.dims) / 2)
+    elif p.kind == "cylinder":
+        radius, length = p.dims
+        axis = R[:, :, 2]
+        half = np.abs(axis) * length / 2 + radius * np.sqrt(np.clip(1 - axis**2, 0, None))
+    else:
+        return p.aabb()
+    t = p.t[:1] if p.static else p.t
+    box = np.stack([t - half, t + half], axis=1)
+    return np.broadcast_to(box, (len(p.t), 2, 3)) if p.static else box
 
 
 def _overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -99,15 +116,16 @@ class CollisionWorld:
         for key in [k for k in self._depth if name in k]:
             del self._depth[key]
 
-    def depths(self) -> dict[tuple[str, str], float]:
+    def depths(self, also_ignored: frozenset = frozenset()) -> dict[tuple[str, str], float]:
         """Penetration depth per colliding pair (pairs that do not collide left out)."""
+        skip = self.ignored | also_ignored
         names = sorted(self.bodies)
         for i, a in enumerate(names):
             for b in names[i + 1:]:
                 key = (a, b)
-                if key not in self.ignored and key not in self._depth:
+                if key not in skip and key not in self._depth:
                     self._depth[key] = pair_depth(self.bodies[a], self.bodies[b])
-        return {k: d for k, d in self._depth.items() if d > 0}
+        return {k: d for k, d in self._depth.items() if d > 0 and k not in skip}
 
     def copy(self) -> CollisionWorld:
         return CollisionWorld(dict(self.bodies), self.ignored, dict(self._depth))

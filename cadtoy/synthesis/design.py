@@ -39,7 +39,9 @@ class PlacedPart:
     """A part mounted at x = ``s`` on ``axis``. ``drives`` is the component whose handle it
     moves (None for parts that only transmit motion); ``to_axis`` is the driven axis of a
     belt-pulley. The handle's attachment point on the component is where the part's handle is at
-    frame 0, so moving or reshaping the part moves it (paper 5.4, kept within the region)."""
+    frame 0, so moving or reshaping the part moves it (paper 5.4, kept within the region).
+    A gear system that ``shares`` another's driving bevel gear (paper 5.4 merge: two gear pairs
+    become one gear driving two) sits at the same x and is not counted as a part of its own."""
 
     name: str
     part: Part
@@ -47,6 +49,7 @@ class PlacedPart:
     s: float
     drives: str | None = None
     to_axis: str | None = None
+    shares: str | None = None  # a gear system merged with this one: one driving bevel for both
 
     @property
     def type(self) -> str:
@@ -85,6 +88,10 @@ class Design:
 
     def with_axis(self, new: AxisState) -> Design:
         return Design(tuple(new if a.name == new.name else a for a in self.axes), self.parts)
+
+    @property
+    def merged_pairs(self) -> frozenset[tuple[str, str]]:
+        return frozenset(tuple(sorted((p.name, p.shares))) for p in self.parts if p.shares)
 
     def on_axis(self, name: str) -> list[PlacedPart]:
         return [p for p in self.parts if p.axis == name or p.to_axis == name]

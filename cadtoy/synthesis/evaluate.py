@@ -107,7 +107,7 @@ class Evaluator:
                     problems.append(f"{p.name}: the handle left the region of {p.drives}")
             if p.name not in same:
                 world.set(p.name, self.body(design, p))
-        depths = world.depths()
+        depths = world.depths(design.merged_pairs)
         sim = None
         if len(motions) == len(self.handles):
             sim = simulate(self.toy, motions, previous=previous.sim if previous else None)
@@ -142,6 +142,6 @@ class Evaluator:
         handle_shift = np.array([motions[c].point - self.p_star[c] for c in motions]
                                 ).reshape(-1, 3)
         layout = cost.layout_cost(shift, per_axis, handle_shift)
-        topology = cost.topology_cost([p.type for p in design.parts])
+        topology = cost.topology_cost([p.type for p in design.parts if p.shares is None])
         return cost.CostTerms(motion, layout, topology,
                               cost.collision_cost(list(depths.values())))

@@ -41,6 +41,7 @@ def to_json(design: Design, toy_name: str, seed: int, decompose: tuple[str, ...]
         params = {f.name: _value(getattr(p.part, f.name)) for f in dataclasses.fields(p.part)}
         parts.append({"name": p.name, "type": p.type, "follower": p.part.follower,
                       "axis": p.axis, "s": p.s, "drives": p.drives, "to_axis": p.to_axis,
+                      "shares": p.shares,
                       "params": params})
     edges = [{"kind": "belt", "from": p.axis, "to": p.to_axis, "part": p.name,
               "ratio": str(design.axis(p.to_axis).turns / design.axis(p.axis).turns)}
@@ -63,7 +64,7 @@ def from_json(data: dict, source: str = "mechanism.json") -> Design:
             defaults = {f.name: f.default for f in dataclasses.fields(cls)}
             params = {k: _parse(v, defaults.get(k)) for k, v in p["params"].items()}
             parts.append(PlacedPart(p["name"], cls(**params), p["axis"], float(p["s"]),
-                                    p["drives"], p["to_axis"]))
+                                    p["drives"], p["to_axis"], p.get("shares")))
     except (KeyError, TypeError, ValueError) as exc:
         raise SpecError([f"{source}: not a cadtoy mechanism ({type(exc).__name__}: {exc})"]
                         ) from None

@@ -16,7 +16,47 @@ from cadtoy.synthesis.initialize import part_target
 
 ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
 LENGTH_STEP = 1.0 / 20.0  # δ_s for lengths, of the box diagonal
-REFIT_EVALS = 40  # optimiser iterations of one constrained-sampling refit
+TYPE_CHANGE_EVALS = 60  # optimiser iterations fitting the new part of a type change
+REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
+
+
+def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np.ndarray,
+           hi: np.ndarray, steps: int = REFIT_STEPS) -> Part:
+    """Constrained sampling (paper 5.5): with parameter ``fixed`` held, a few damped
+    Gauss-Newton (Levenberg-Marquardt) steps on the others towards ``target`` (N, 3), each
+    one batched handle evaluation of a forward-difference Jacobian. Bounds clip the steps."""
+    v = part.vector()
+    free = np.array([i for i in range(len(v)) if i != fixed])
+    if len(free) == 0:
+        return part
+    h = 1e-6 * np.maximum(1.0, np.abs(v[free]))
+    lam = 1e-3
+    V = np.repeat(v[None], len(free) + 1, 0)
+    V[np.arange(1, len(free) + 1), free] += h
+    for _ in range(steps):
+        H = part._handles(part.batch(V), theta)
+        r = (H[0] - target).ravel()
+        J = ((H[1:] - H[0]) / h[:, None, None]).reshape(len(free), -1).T
+        if not np.all(np.isfinite(J)) or not np.all(np.isfinite(r)):
+            break
+        A = J.T @ J
+        g = J.T @ r
+        err = r @ r
+        while lam < 1e6:
+            step = -np.linalg.solve(A + lam * (np.diag(np.diag(A)) + 1e-9 * np.eye(len(free))),
+                                    g)
+            w = v.copy()
+            w[free] = np.clip(v[free] + step, lo[free], hi[free])
+            e = float(((part._handles(part.batch(w[None]), theta)[0] - target) ** 2).sum())
+            if e < err:
+                v, lam = w, lam / 3
+                break
+            lam *= 4
+        else:
+            break
+        V = np.repeat(v[None], len(free) + 1, 0)
+        V[np.arange(1, len(free) + 1), free] += h
+    return part.with_vector(v)
 
 
 def _key(p: PlacedPart) -> tuple[str, str, str]:
@@ -81,10 +121,9 @@ class Proposals:
         slotted = p.drives is not None and self._connection(p) == "slotted"
         if refit and self.constrained and p.drives is not None and not slotted:
             theta = design.axis(p.axis).angles(self.toy.times)
-            fit = fit_part(part.TYPE, part.follower, self.target(design, p), theta,
-                           self.toy.box.size, self.rng, fixed={names[i]: v[i]}, init=new,
-                           starts=1, max_evals=REFIT_EVALS)
-            new = fit.part
+            lo = np.array([s.lo for s in specs])
+            hi = np.array([s.hi for s in specs])
+            new = refine(new, i, self.target(design, p), theta, lo, hi)
         if new.violations():
             return None
         return p.replace(part=new)
@@ -123,11 +162,15 @@ class Proposals:
             return design.with_axis(dataclasses.replace(a, y=float(y), z=float(z)))
         p = design.parts[int(self.rng.integers(len(design.parts)))]
         a = design.axis(p.axis)
-        s = p.s + float(self.rng.normal(0.0, step))
+        ds = float(self.rng.normal(0.0, step))
         ext = p.part.x_extent()
-        if not (a.x_lo <= s + ext[0] and s + ext[1] <= a.x_hi):
+        if not (a.x_lo <= p.s + ds + ext[0] and p.s + ds + ext[1] <= a.x_hi):
             return None
-        return design.with_part(p.replace(s=s))
+        group = {p.name, p.shares} | {q.name for q in design.parts if q.shares == p.name}
+        for q in design.parts:
+            if q.name in group:  # merged gear systems move together
+                design = design.with_part(q.replace(s=q.s + ds))
+        return design
 
     # --- topology -------------------------------------------------------------------------
     def type_change(self, design: Design) -> PlacedPart | None:
@@ -146,9 +189,28 @@ class Proposals:
         theta = design.axis(p.axis).angles(self.toy.times)
         try:
             fit = fit_part(part_type, follower, self.target(design, p), theta,
-                           self.toy.box.size, self.rng, starts=1)
+                           self.toy.box.size, self.rng, starts=1, max_evals=TYPE_CHANGE_EVALS)
         except ValueError:
             return None
         if not fit.feasible:
             return None
         return p.replace(part=fit.part)
+
+    def split_or_merge(self, design: Design) -> Design | None:
+        """Merge two gear systems on one axis that turn their outputs in opposite directions
+        with the same bevel pair into one driving gear for both, or split a merged pair
+        (paper 5.4, Figure 7d); None when no pair qualifies."""
+        gears = [p for p in design.parts if p.type == "gear"]
+        merged = [p for p in gears if p.shares]
+        pairs = [(a, b) for i, a in enumerate(gears) for b in gears[i + 1:]
+                 if not a.shares and not b.shares and a.axis == b.axis
+                 and tuple(a.part.bevel) == tuple(b.part.bevel) and a.part.side != b.part.side
+                 and not any(g.shares in (a.name, b.name) for g in merged)]
+        options = [("merge", pair) for pair in pairs] + [("split", (p, None)) for p in merged]
+        if not options:
+            return None
+        kind, (a, b) = options[int(self.rng.integers(len(options)))]
+        if kind == "split":
+            step = self.rng.normal(0.0, LENGTH_STEP * self.diag)
+            return design.with_part(a.replace(shares=None, s=a.s + float(step)))
+        return design.with_part(b.replace(shares=a.name, s=a.s))
