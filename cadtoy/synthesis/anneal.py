@@ -87,7 +87,8 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
         kind = rng.choice(3, p=MOVE_ODDS)
         design = None
         if kind == 0:
-            p = cur.design.parts[int(rng.integers(len(cur.design.parts)))]
+            driving = [p for p in cur.design.parts if p.drives is not None]
+            p = driving[int(rng.integers(len(driving)))]
             new_part = proposals.shape(cur.design, p)
             design = None if new_part is None else cur.design.with_part(new_part)
         elif kind == 1:

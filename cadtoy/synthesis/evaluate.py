@@ -51,7 +51,7 @@ class Evaluator:
         self.toy = toy
         self.times = toy.times
         self.delta = 0.01 * toy.box.diagonal
-        self.region_tol = 1e-3 * toy.box.diagonal  # a fitted handle may miss a flat region
+        self.region_tol = 0.01 * toy.box.diagonal  # regions are grown by 1% of the diagonal
         self.initial_axes = initial_axes
         self.ignored = ignored_pairs
         self.handles = {h.component: h for h in toy.handles}

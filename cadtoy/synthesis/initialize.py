@@ -3,6 +3,7 @@ fitting part for every handle, belt-pulleys between split axes, and motion decom
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -97,7 +98,7 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
     warnings: list[str] = []
     while True:
         analysis = analyze_toy(toy)
-        axes = axes_from(analysis)
+        axes, transmission = belts(axes_from(analysis))
         main = next(a for a in axes if a.main)
         parts, targets, cats, fits = [], {}, {}, {}
         redo = None
@@ -127,23 +128,26 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
         warnings.append(f"{redo}: one part cannot make its motion, so it is decomposed into its "
                         "parent's motion and its own relative to the parent")
         toy = decompose(toy, redo).toy
-    design = Design(axes, tuple(parts) + belts(axes))
+    design = Design(axes, tuple(parts) + transmission)
     return Initial(toy, analysis, design, targets, cats, fits, tuple(warnings))
 
 
-def belts(axes: tuple[AxisState, ...]) -> tuple[PlacedPart, ...]:
-    """A belt-pulley from each belt-driven axis's parent to it (paper 5.2)."""
-    out = []
-    for a in axes:
+def belts(axes: tuple[AxisState, ...]) -> tuple[tuple[AxisState, ...], tuple[PlacedPart, ...]]:
+    """A belt-pulley from each belt-driven axis's parent to it (paper 5.2), at the end of the
+    driven axis that reaches a wall. The axes come back with the turns the belts really give
+    (the nearest printable pulley pair when the ratio is not exact)."""
+    from cadtoy.mechanisms.belt_pulley import BeltPulley
+
+    out, turns = [], {a.name: a.turns for a in axes}
+    for a in axes:  # parents come before their children
         if a.parent is None:
             continue
-        from cadtoy.mechanisms.belt_pulley import BeltPulley
-
         parent = next(p for p in axes if p.name == a.parent)
-        ratio = a.turns / parent.turns
-        pulley = BeltPulley.for_ratio(ratio, parent.position, a.position)
-        x = a.x_lo if abs(a.x_lo - parent.x_lo) < abs(a.x_hi - parent.x_hi) else a.x_hi
-        out.append(PlacedPart(f"belt_pulley-{len(out) + 1}", pulley, parent.name,
-                              float(x), to_axis=a.name))
-    return tuple(out)
+        pulley = BeltPulley.for_ratio(a.turns / parent.turns, parent.position, a.position)
+        turns[a.name] = turns[parent.name] * pulley.ratio
+        x = a.x_lo + 6.0 if a.x_lo <= parent.x_lo + 1e-6 else a.x_hi - 6.0
+        out.append(PlacedPart(f"belt_pulley-{len(out) + 1}", pulley, parent.name, float(x),
+                              to_axis=a.name))
+    axes = tuple(dataclasses.replace(a, turns=turns[a.name]) for a in axes)
+    return axes, tuple(out)
 

@@ -59,6 +59,18 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
     return part.with_vector(v)
 
 
+def rebelt(design: Design, axis: str) -> Design:
+    """Refit the belt-pulleys touching ``axis`` to its new place, ratios kept."""
+    from cadtoy.mechanisms.belt_pulley import BeltPulley
+
+    for p in design.parts:
+        if p.to_axis is not None and axis in (p.axis, p.to_axis):
+            src, dst = design.axis(p.axis), design.axis(p.to_axis)
+            belt = BeltPulley.for_ratio(p.part.ratio, src.position, dst.position)
+            design = design.with_part(p.replace(part=belt))
+    return design
+
+
 def _key(p: PlacedPart) -> tuple[str, str, str]:
     """Adaptive step sizes belong to a part of one type and follower."""
     return (p.name, p.part.TYPE, p.part.follower)
@@ -159,7 +171,8 @@ class Proposals:
             if not (lo[1] + margin[1] < y < hi[1] - margin[1]
                     and lo[2] + margin[2] < z < hi[2] - margin[2]):
                 return None
-            return design.with_axis(dataclasses.replace(a, y=float(y), z=float(z)))
+            return rebelt(design.with_axis(dataclasses.replace(a, y=float(y), z=float(z))),
+                          a.name)
         p = design.parts[int(self.rng.integers(len(design.parts)))]
         a = design.axis(p.axis)
         ds = float(self.rng.normal(0.0, step))
