@@ -1,0 +1,64 @@
+"""``cadtoy synth`` as a user runs it: outputs, reproducibility, and no CAD import."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+from tests.conftest import EXAMPLES
+
+FLAG = EXAMPLES / "waving-flag" / "toy.yaml"
+
+
+def _synth(out, *extra: str) -> subprocess.CompletedProcess:
+    code = ("import sys; from cadtoy.cli import main; rc = main(sys.argv[1:]); "
+            "sys.stderr.write('CAD:' + repr([m for m in ('build123d', 'cadquery', 'OCP') "
+            "if m in sys.modules])); sys.exit(rc)")
+    return subprocess.run([sys.executable, "-c", code, "synth", str(FLAG), "--out", str(out),
+                           "--no-cad", "--iterations", "60", *extra],
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_outputs_reproducible_and_no_cad_import(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    run = _synth(a)
+    assert run.returncode == 0, run.stderr
+    assert run.stderr.endswith("CAD:[]")
+    assert _synth(b).returncode == 0
+    names = sorted(p.relative_to(a).as_posix() for p in a.rglob("*") if p.is_file())
+    assert names == ["mechanism.json", "motion/arm.csv", "motion/flag.csv", "motion/pad.csv",
+                     "report.json", "trajectories.png"]
+    assert (a / "mechanism.json").read_bytes() == (b / "mechanism.json").read_bytes()
+    for name in ("arm", "flag", "pad"):
+        assert (a / "motion" / f"{name}.csv").read_bytes() == \
+            (b / "motion" / f"{name}.csv").read_bytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "b"]  # no temporary folder left
+
+
+def test_report_follows_the_contract(tmp_path):
+    out = tmp_path / "o"
+    assert _synth(out, "--seed", "3").returncode == 0
+    report = json.loads((out / "report.json").read_text())
+    for key in ("cadtoy", "spec", "seed", "iterations", "seconds", "cost", "collisions",
+                "components", "parts", "axes", "warnings"):
+        assert key in report
+    assert report["seed"] == 3 and report["iterations"] == 60 and report["collisions"] == 0
+    assert set(report["cost"]) == {"total", "motion", "layout", "topology"}
+    assert set(report["components"]) == {"arm", "flag", "pad"}
+    assert {p["drives"] for p in report["parts"]} == {"arm", "pad"}
+    assert report["axes"][0]["main"] is True
+    text = (out / "motion" / "arm.csv").read_text().splitlines()
+    assert text[0] == "tx,ty,tz,qw,qx,qy,qz"
+    rows = np.loadtxt(text[1:], delimiter=",")
+    assert rows.shape == (40, 7)
+    np.testing.assert_allclose(rows[0], [0, 0, 0, 1, 0, 0, 0], atol=1e-6)
+
+
+def test_seed_changes_the_design(tmp_path):
+    assert _synth(tmp_path / "a", "--seed", "1").returncode == 0
+    assert _synth(tmp_path / "b", "--seed", "2").returncode == 0
+    assert (tmp_path / "a" / "mechanism.json").read_bytes() != \
+        (tmp_path / "b" / "mechanism.json").read_bytes()
