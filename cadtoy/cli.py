@@ -95,11 +95,9 @@ def _analyze(args: argparse.Namespace) -> int:
 def _synth(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from cadtoy.synthesis.outputs import check_out_dir
-
     toy = _load(args.spec)
     out = Path(args.out or f"out/{toy.name}")
-    check_out_dir(out)
+    _check_out(out)
     problems = [f"--{k}: must be >= {lo}, got {v}" for k, v, lo in
                 (("seed", args.seed, 0), ("iterations", args.iterations, 0), ("jobs", args.jobs, 1))
                 if v is not None and v < lo]
@@ -108,6 +106,29 @@ def _synth(args: argparse.Namespace) -> int:
     from cadtoy.synthesis.run import run_synth
 
     return run_synth(toy, out, args.seed, args.iterations, args.no_cad, args.jobs)
+
+
+def _check_out(out) -> None:
+    """check_out_dir, then a probe: a folder created and removed at once where the output's
+    temporary folder will go. check_out_dir reads permission bits, which root ignores; the
+    probe also refuses /proc and read-only mounts. Exit 2, before any work."""
+    import tempfile
+
+    from cadtoy.synthesis.outputs import check_out_dir
+
+    try:
+        check_out_dir(out)
+        probe = out.resolve().parent
+        while not probe.exists():
+            probe = probe.parent
+    except (OSError, ValueError) as exc:  # a name too long, an embedded NUL
+        raise SpecError([f"--out: cannot use {out}: {getattr(exc, 'strerror', None) or exc}"]
+                        ) from None
+    try:
+        tempfile.TemporaryDirectory(prefix=".cadtoy-probe-", dir=probe).cleanup()
+    except OSError as exc:
+        raise SpecError([f"--out: cannot create {out}: {probe} is not a writable folder "
+                         f"({exc.strerror or type(exc).__name__})"]) from None
 
 
 def _build(args: argparse.Namespace) -> int:

@@ -17,6 +17,7 @@ from cadtoy.spec.fields import (
     join,
     mapping,
     number,
+    read_limited,
     string,
     vector,
 )
@@ -41,6 +42,10 @@ NAME = re.compile(r"^[a-z0-9-]+$")
 COMPONENT_NAME = re.compile(r"^[a-z0-9_-]+$")
 MAX_FRAMES = 2000
 MAX_ITERATIONS = 1_000_000
+MAX_NAME = 100  # characters: names become folder and file names (out/<name>, stl/<part>.stl)
+MAX_SPEC_BYTES = 2_000_000  # long motions belong in CSV files
+MAX_YAML_VALUES = 200_000  # scalars, lists and mappings, with YAML aliases expanded
+MAX_YAML_DEPTH = 64  # nesting levels
 PROJECTION_WARNING = 0.01  # of the box diagonal
 
 
@@ -50,21 +55,28 @@ def load_toy(path: str | Path) -> Toy:
     p = Problems(str(path))
     raw = _read_yaml(p, path)
     if raw is None:
-        raise SpecError(p.lines)
+        raise SpecError(p.report())
     toy = _build(p, raw, path)
     if p.lines:
-        raise SpecError(p.lines)
+        raise SpecError(p.report())
     return toy
 
 
 def _read_yaml(p: Problems, path: Path) -> dict | None:
     try:
-        data = path.read_bytes()
+        data = read_limited(path, MAX_SPEC_BYTES)
     except FileNotFoundError:
         p.add("", "file not found")
         return None
     except OSError as exc:
-        p.add("", f"cannot read ({exc.strerror})")
+        p.add("", f"cannot read ({exc.strerror or type(exc).__name__})")
+        return None
+    except ValueError:  # an embedded NUL in the name
+        p.add("", "not a valid file name")
+        return None
+    if len(data) > MAX_SPEC_BYTES:
+        p.add("", f"too large: over {MAX_SPEC_BYTES / 1e6:g} MB (give long motions as CSV "
+              "files, see motion.frames)")
         return None
     try:
         text = data.decode("utf-8")
@@ -72,7 +84,16 @@ def _read_yaml(p: Problems, path: Path) -> dict | None:
         p.add("", f"not UTF-8 text (byte {exc.start})")
         return None
     try:
-        raw = yaml.safe_load(text)
+        raw = _safe_load(text)
+    except _TooLarge as exc:
+        p.add("", f"too large: {exc}")
+        return None
+    except yaml.reader.ReaderError as exc:
+        line = text.count("\n", 0, exc.position) + 1
+        column = exc.position - text.rfind("\n", 0, exc.position)
+        p.add("", f"not valid YAML: {exc.reason} ({describe(exc.character)}) at line {line} "
+              f"column {column}")
+        return None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1} column {mark.column + 1}" if mark else ""
@@ -88,6 +109,99 @@ def _read_yaml(p: Problems, path: Path) -> dict | None:
     return raw
 
 
+class _TooLarge(Exception):
+    """The YAML is over a size limit (its message says which)."""
+
+
+class _SpecLoader(yaml.SafeLoader):
+    """yaml.SafeLoader with limits: at most MAX_YAML_DEPTH levels of nesting and
+    MAX_YAML_VALUES values, and a value that Python cannot hold (an integer of 5000 digits, the
+    date 2020-13-45, ``!!float abc``) is a YAML error at its line rather than a crash."""
+
+    def __init__(self, stream: str):
+        super().__init__(stream)
+        self._depth = 0
+        self._values = 0
+
+    def compose_node(self, parent, index):
+        self._depth += 1
+        self._values += 1
+        try:
+            if self._depth > MAX_YAML_DEPTH:
+                raise yaml.composer.ComposerError(
+                    None, None, f"nested too deeply (more than {MAX_YAML_DEPTH} levels)",
+                    self.peek_event().start_mark)
+            if self._values > MAX_YAML_VALUES:
+                raise _TooLarge(f"more than {MAX_YAML_VALUES} YAML values (give long motions as "
+                                "CSV files, see motion.frames)")
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_object(self, node, deep=False):
+        try:
+            return super().construct_object(node, deep)
+        except (yaml.YAMLError, RecursionError):
+            raise
+        except (ValueError, TypeError, KeyError, AttributeError, OverflowError) as exc:
+            tag = node.tag.rsplit(":", 1)[-1]
+            why = "too many digits" if "digits" in str(exc) else str(exc)[:60]
+            raise yaml.constructor.ConstructorError(
+                None, None, f"cannot read {describe(node.value)} as {tag} ({why})",
+                node.start_mark) from None
+
+
+def _safe_load(text: str) -> object:
+    """yaml.safe_load within the limits of _SpecLoader, and with YAML aliases: an alias bomb
+    ("billion laughs") or a recursive alias is refused before anything is built from it."""
+    loader = _SpecLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        size = _expanded_size(node)
+        if size is None:
+            raise _TooLarge("a YAML alias refers to a list or mapping that contains it "
+                            "(recursive data)")
+        if size > MAX_YAML_VALUES:
+            raise _TooLarge(f"YAML aliases expand to more than {MAX_YAML_VALUES} values")
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def _expanded_size(root: yaml.Node) -> int | None:
+    """How many values the YAML node graph stands for with its aliases expanded (capped just
+    over MAX_YAML_VALUES), or None when an alias makes it recursive. Iterative, linear in the
+    number of distinct nodes."""
+    size: dict[int, int] = {}
+    busy: set[int] = set()
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+    while stack:
+        node, finished = stack.pop()
+        key = id(node)
+        children = _children(node)
+        if finished:
+            busy.discard(key)
+            total = 1 + sum(size[id(c)] for c in children)
+            size[key] = min(total, MAX_YAML_VALUES + 1)
+        elif key in busy:
+            return None  # reached again from below itself: a cycle
+        elif key not in size:
+            busy.add(key)
+            stack.append((node, True))
+            stack.extend((c, False) for c in children)
+    return size[id(root)]
+
+
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return node.value
+    return []
+
+
 def _build(p: Problems, raw: dict, path: Path) -> Toy | None:
     raw = mapping(p, raw, "", required=("cadtoy", "name", "frames", "box", "components",
                                         "handles"), optional=("options", "printer"))
@@ -97,7 +211,10 @@ def _build(p: Problems, raw: dict, path: Path) -> Toy | None:
     if "name" in raw:
         name = string(p, raw["name"], "name")
         if name is not None and not NAME.match(name):
-            p.add("name", f"{name!r}: use lower-case letters, digits and '-' only")
+            p.add("name", f"{describe(name)}: use lower-case letters, digits and '-' only")
+            name = None
+        elif name is not None and len(name) > MAX_NAME:
+            p.add("name", f"{describe(name)}: use at most {MAX_NAME} characters")
             name = None
     frames = integer(p, raw["frames"], "frames", ge=8, le=MAX_FRAMES) if "frames" in raw else None
     box = _box(p, raw["box"]) if "box" in raw else None
@@ -151,7 +268,7 @@ def _name_list(p: Problems, raw: object, path: str, choices: tuple[str, ...] | N
     for i, v in enumerate(raw):
         s = string(p, v, f"{path}[{i}]", choices)
         if s is not None and s in out:
-            p.add(f"{path}[{i}]", f"{s!r} is listed twice")
+            p.add(f"{path}[{i}]", f"{describe(s)} is listed twice")
         elif s is not None:
             out.append(s)
     return out
@@ -193,7 +310,11 @@ def _components(p: Problems, raw: object, frames: int | None, base_dir: Path, bo
                 p.add(join(path, "name"), "'base' is the static top plate, choose another name")
                 name = None
             elif not COMPONENT_NAME.match(name):
-                p.add(join(path, "name"), f"{name!r}: use lower-case letters, digits, '-', '_'")
+                p.add(join(path, "name"), f"{describe(name)}: use lower-case letters, digits, "
+                      "'-', '_'")
+                name = None
+            elif len(name) > MAX_NAME:
+                p.add(join(path, "name"), f"{describe(name)}: use at most {MAX_NAME} characters")
                 name = None
             elif name in parsed:
                 p.add(join(path, "name"), f"{name!r} is already used by "
@@ -259,8 +380,8 @@ def _topological(p: Problems, parsed: dict) -> list[str] | None:
     ok = True
     for i, parent, *_rest in parsed.values():
         if parent is not None and parent != "base" and parent not in parsed:
-            p.add(f"components[{i}].parent", f"unknown component {parent!r} (use 'base' or the "
-                  "name of another component)")
+            p.add(f"components[{i}].parent", f"unknown component {describe(parent)} (use "
+                  "'base' or the name of another component)")
             ok = False
     if not ok or any(v[1] is None for v in parsed.values()):
         return None
@@ -335,7 +456,7 @@ def _handles(p: Problems, raw: object, components: tuple[list[Component], list[s
         before = len(p.lines)
         comp = string(p, item["component"], join(path, "component"))
         if comp is not None and comp not in comps:
-            p.add(join(path, "component"), f"unknown component {comp!r}")
+            p.add(join(path, "component"), f"unknown component {describe(comp)}")
         elif comp in seen:
             p.add(join(path, "component"), f"{comp!r} already has a handle (handles[{seen[comp]}])")
         connection = string(p, item["connection"], join(path, "connection"), CONNECTIONS)
@@ -393,7 +514,7 @@ def _check_decompose(p: Problems, options: Options,
     comps = {c.name: c for c in components[0]}
     for i, name in enumerate(options.decompose):
         if name not in comps:
-            p.add(f"options.decompose[{i}]", f"unknown component {name!r}")
+            p.add(f"options.decompose[{i}]", f"unknown component {describe(name)}")
         elif comps[name].parent == "base":
             p.add(f"options.decompose[{i}]", f"{name!r} has no parent component to be driven "
                   "in (its parent is base)")

@@ -11,10 +11,23 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from cadtoy.rigid import RigidMotion
-from cadtoy.spec.fields import Problems, describe, join, mapping, number, one_of, string
+from cadtoy.spec.fields import (
+    Problems,
+    describe,
+    file_problem,
+    finite_float,
+    join,
+    mapping,
+    name_text,
+    number,
+    one_of,
+    read_limited,
+    string,
+)
 from cadtoy.spec.model import Joint
 
 HEADER = ["tx", "ty", "tz", "qw", "qx", "qy", "qz"]
+MAX_CSV_BYTES = 8_000_000  # 2000 frames of 7 numbers need well under 1 MB
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,6 +56,9 @@ def read_motion(p: Problems, raw: object, path: str, joint: Joint | None, frames
     values = (_joint_list(p, raw[form], sub, frames) if form == "joint"
               else _keyframes(p, raw[form], sub, frames))
     if values is None or joint is None:
+        return None
+    if not np.all(np.isfinite(values)):
+        p.add(sub, "the motion has non-finite values (keyframes too close together in t?)")
         return None
     if abs(values[0]) > 1e-6:
         p.add(sub, f"the value at frame 0 must be 0 (values are relative to frame 0), "
@@ -121,18 +137,20 @@ def interpolate_keyframes(t: np.ndarray, v: np.ndarray, kind: str, frames: int) 
 def _frame_rows(p: Problems, raw: object, path: str, frames: int, base_dir: Path
                 ) -> np.ndarray | None:
     if isinstance(raw, str):
-        rows = _read_csv(p, raw, path, base_dir)
-        if rows is None:
+        csv_rows = _read_csv(p, raw, path, base_dir, frames)
+        if csv_rows is None:
             return None
-        label = lambda i: f"{raw} row {i}"  # noqa: E731
+        rows, count = csv_rows
+        shown = name_text(raw)
+        label = lambda i: f"{shown} row {i}"  # noqa: E731
     elif isinstance(raw, list):
-        rows = raw
+        rows, count = raw, len(raw)
         label = lambda i: f"row {i}"  # noqa: E731
     else:
         p.add(path, f"expected a CSV file name or a list of rows, got {describe(raw)}")
         return None
-    if len(rows) != frames:
-        p.add(path, f"has {len(rows)} rows, expected {frames} (one per frame)")
+    if count != frames:
+        p.add(path, f"has {count} rows, expected {frames} (one per frame)")
         return None
     before = len(p.lines)
     out = np.zeros((frames, 7))
@@ -148,16 +166,20 @@ def _frame_rows(p: Problems, raw: object, path: str, frames: int, base_dir: Path
                 except ValueError:
                     p.add(path, f"{label(i)} value {k + 1} is not a number: {describe(v)}")
                     break
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+            f = None if isinstance(v, bool) or not isinstance(v, (int, float)) \
+                else finite_float(v)
+            if f is None:
                 p.add(path, f"{label(i)} value {k + 1} is not a finite number: {describe(v)}")
                 break
-            out[i, k] = v
+            out[i, k] = f
         else:
-            if np.linalg.norm(out[i, 3:]) < 1e-12:
+            q = out[i, 3:]
+            if np.abs(q).max() * np.linalg.norm(_scaled(q)) < 1e-12:
                 p.add(path, f"{label(i)} has a zero quaternion")
     if len(p.lines) > before:
         return None
-    out[:, 3:] /= np.linalg.norm(out[:, 3:], axis=1, keepdims=True)
+    q = _scaled(out[:, 3:])  # normalised without overflow (1e200 squared is inf)
+    out[:, 3:] = q / np.linalg.norm(q, axis=1, keepdims=True)
     if np.abs(out[0, :3]).max() > 1e-6 or abs(abs(out[0, 3]) - 1.0) > 1e-6:
         p.add(path, f"{label(0)} must be the identity (0,0,0,1,0,0,0), got "
               f"{np.round(out[0], 6).tolist()}")
@@ -165,23 +187,48 @@ def _frame_rows(p: Problems, raw: object, path: str, frames: int, base_dir: Path
     return out
 
 
-def _read_csv(p: Problems, name: str, path: str, base_dir: Path) -> list[list[str]] | None:
+def _scaled(q: np.ndarray) -> np.ndarray:
+    """Quaternions divided by their largest component's size, so that squaring cannot
+    overflow; a zero quaternion stays zero."""
+    m = np.abs(q).max(axis=-1, keepdims=True)
+    return q / np.where(m > 0, m, 1.0)
+
+
+def _read_csv(p: Problems, name: str, path: str, base_dir: Path, frames: int
+              ) -> tuple[list[list[str]], int] | None:
+    """The first ``frames`` + 1 data rows of a CSV file (without its header) and how many data
+    rows it has; None after a problem."""
     file = base_dir / name
+    shown = name_text(name)
+    problem = file_problem(file, MAX_CSV_BYTES)
+    if problem is None:
+        try:
+            data = read_limited(file, MAX_CSV_BYTES)
+        except OSError as exc:
+            problem = f"cannot read ({exc.strerror or type(exc).__name__})"
+    if problem is not None:
+        p.add(path, f"{shown}: {problem}")
+        return None
     try:
-        text = file.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        p.add(path, f"{name}: file not found")
-        return None
+        text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        p.add(path, f"{name}: not UTF-8 text (byte {exc.start})")
+        p.add(path, f"{shown}: not UTF-8 text (byte {exc.start})")
         return None
-    except OSError as exc:
-        p.add(path, f"{name}: cannot read ({exc.strerror})")
+    rows: list[list[str]] = []
+    count = 0
+    try:
+        for r in csv.reader(io.StringIO(text)):
+            if not r or not any(c.strip() for c in r):
+                continue
+            if count == 0 and not rows and [c.strip().lower() for c in r] == HEADER:
+                continue
+            count += 1
+            if len(rows) <= frames:
+                rows.append([c.strip() for c in r])
+    except csv.Error as exc:
+        p.add(path, f"{shown}: not a valid CSV file ({exc})")
         return None
-    rows = [r for r in csv.reader(io.StringIO(text)) if r and any(c.strip() for c in r)]
-    if rows and [c.strip().lower() for c in rows[0]] == HEADER:
-        rows = rows[1:]
-    return [[c.strip() for c in r] for r in rows]
+    return rows, count
 
 
 def project_onto_joint(joint: Joint, parent: RigidMotion, world: RigidMotion

@@ -7,11 +7,23 @@ from pathlib import Path
 
 import numpy as np
 
-from cadtoy.spec.fields import Problems, join, mapping, number, one_of, string, vector
+from cadtoy.spec.fields import (
+    Problems,
+    file_problem,
+    join,
+    mapping,
+    name_text,
+    number,
+    one_of,
+    string,
+    vector,
+)
 from cadtoy.spec.model import Shape
 
 MESH_SUFFIXES = (".stl", ".obj", ".ply")
 STEP_SUFFIXES = (".step", ".stp")
+MAX_MESH_BYTES = 256_000_000  # a binary STL of 2 million triangles is 100 MB
+MAX_TRIANGLES = 2_000_000
 
 
 def read_shape(p: Problems, raw: object, path: str, base_dir: Path) -> Shape | None:
@@ -69,37 +81,67 @@ def _mesh_file(p: Problems, raw: object, path: str, base_dir: Path) -> Shape | N
     name = string(p, raw, path)
     if name is None:
         return None
+    shown = name_text(name)
+    if "\0" in name:
+        p.add(path, f"{shown}: not a valid file name")
+        return None
     file = (base_dir / name).resolve()
     suffix = file.suffix.lower()
     if suffix not in MESH_SUFFIXES + STEP_SUFFIXES:
-        p.add(path, f"{name}: unsupported file type {suffix or '(none)'}, expected STL, OBJ, "
-              "PLY or STEP")
+        p.add(path, f"{shown}: unsupported file type {name_text(suffix or '(none)')}, expected "
+              "STL, OBJ, PLY or STEP")
         return None
-    if not file.is_file():
-        p.add(path, f"{name}: file not found")
+    problem = file_problem(file, MAX_MESH_BYTES)
+    if problem is not None:
+        p.add(path, f"{shown}: {problem}")
         return None
     try:
         vertices, faces = _read_step(file) if suffix in STEP_SUFFIXES else _read_mesh(file)
     except Exception as exc:  # a corrupt file can fail anywhere inside the readers
-        p.add(path, f"{name}: cannot read mesh ({type(exc).__name__}: {str(exc)[:80]})")
+        p.add(path, f"{shown}: cannot read mesh ({type(exc).__name__}: {str(exc)[:80]})")
         return None
     if len(faces) == 0 or len(vertices) < 3:
-        p.add(path, f"{name}: the mesh has no triangles")
+        p.add(path, f"{shown}: the mesh has no triangles")
+        return None
+    if len(faces) > MAX_TRIANGLES:
+        p.add(path, f"{shown}: the mesh has {len(faces)} triangles, more than {MAX_TRIANGLES} "
+              "(simplify it)")
+        return None
+    if faces.ndim != 2 or faces.shape[1] != 3 or faces.min() < 0 or faces.max() >= len(vertices):
+        p.add(path, f"{shown}: the mesh has triangles that refer to missing vertices")
         return None
     if not np.all(np.isfinite(vertices)):
-        p.add(path, f"{name}: the mesh has non-finite vertex coordinates")
+        p.add(path, f"{shown}: the mesh has non-finite vertex coordinates")
         return None
     extent = vertices.max(0) - vertices.min(0)
     if np.count_nonzero(extent > 1e-9) < 2:
-        p.add(path, f"{name}: the mesh is degenerate (extent {extent.round(6).tolist()} mm)")
+        p.add(path, f"{shown}: the mesh is degenerate (extent {extent.round(6).tolist()} mm)")
+        return None
+    if not _has_area(vertices, faces):
+        p.add(path, f"{shown}: the mesh is degenerate (every triangle has zero area)")
         return None
     return Shape("mesh", vertices, faces, {"file": name}, file)
 
 
+def _has_area(vertices: np.ndarray, faces: np.ndarray) -> bool:
+    """True when some triangle has an area above round-off (not all points collinear)."""
+    scale = float(np.abs(vertices).max()) or 1.0
+    v = vertices / scale
+    a, b, c = v[faces[:, 0]], v[faces[:, 1]], v[faces[:, 2]]
+    area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    return bool(area.max() > 1e-12)
+
+
 def _read_mesh(file: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and triangles of a mesh file, merged as trimesh's ``process=True`` does, but
+    refusing NaN and infinite coordinates instead of silently dropping their triangles."""
     import trimesh
 
-    m = trimesh.load(file, force="mesh", process=True)
+    m = trimesh.load(file, force="mesh", process=False)
+    vertices = np.asarray(m.vertices, float)
+    if not np.all(np.isfinite(vertices)):
+        return vertices, np.asarray(m.faces, int)
+    m.process()
     return np.asarray(m.vertices, float), np.asarray(m.faces, int)
 
 

@@ -1,4 +1,4 @@
-"""trajectories.png: target against simulated handle trajectories (matplotlib, Agg)."""
+"""trajectories.png: target against simulated motion of every handle (matplotlib, Agg)."""
 
 from __future__ import annotations
 
@@ -6,34 +6,57 @@ from pathlib import Path
 
 import numpy as np
 
+from cadtoy.rigid import RigidMotion
+from cadtoy.spec.model import Toy
 
-def plot_trajectories(path: Path, title: str, targets: dict[str, np.ndarray],
-                      simulated: dict[str, np.ndarray]) -> None:
-    """One row per handle: front view (x, y) and side view (z, y). Arrays are (N, 3) mm."""
+VIEWS = (("front", 0, 1), ("top", 0, 2), ("side", 2, 1))
+AXES = "xyz"
+
+
+def plot_trajectories(path: Path, toy: Toy, simulated: dict[str, RigidMotion]) -> None:
+    """One row per handle: its path in the view where it moves most, and its coordinates and
+    its component's rotation angle over the cycle; target dashed, simulated solid."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    names = list(targets)
-    fig, axes = plt.subplots(len(names), 2, figsize=(8, 2.8 * len(names) + 0.6), squeeze=False)
-    for row, name in enumerate(names):
-        for col, (i, label) in enumerate(((0, "x"), (2, "z"))):
-            ax = axes[row, col]
-            for traj, style, what in ((targets[name], "r--", "target"),
-                                      (simulated.get(name), "b-", "simulated")):
-                if traj is None:
-                    continue
-                closed = np.vstack([traj, traj[:1]])
-                ax.plot(closed[:, i], closed[:, 1], style, lw=1.4, label=what)
-                ax.plot(traj[0, i], traj[0, 1], style[0] + "o", ms=4)
-            ax.set_aspect("equal", adjustable="datalim")
-            ax.set_xlabel(f"{label} (mm)")
-            ax.set_ylabel("y (mm)")
-            ax.set_title(f"{name}: {'front' if col == 0 else 'side'} view", fontsize=9)
-            ax.grid(alpha=0.3)
+    t = toy.times
+    fig, axes = plt.subplots(len(toy.handles), 2, figsize=(10, 2.9 * len(toy.handles) + 0.6),
+                             squeeze=False)
+    for row, h in enumerate(toy.handles):
+        comp = toy.component(h.component)
+        target = comp.motion.apply(h.point[None])[:, 0]
+        sim = simulated[h.component].apply(h.point[None])[:, 0]
+        spread = [np.ptp(target[:, i]) + np.ptp(target[:, j]) for _, i, j in VIEWS]
+        view, i, j = VIEWS[int(np.argmax(spread))]
+        ax = axes[row, 0]
+        for traj, style, label in ((target, "r--", "target"), (sim, "b-", "simulated")):
+            closed = np.vstack([traj, traj[:1]])
+            ax.plot(closed[:, i], closed[:, j], style, lw=1.4, label=label)
+            ax.plot(traj[0, i], traj[0, j], style[0] + "o", ms=4)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel(f"{AXES[i]} (mm)")
+        ax.set_ylabel(f"{AXES[j]} (mm)")
+        ax.set_title(f"{h.component} handle, {view} view", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax = axes[row, 1]
+        for k, colour in enumerate(("tab:red", "tab:green", "tab:blue")):
+            ax.plot(t, target[:, k] - target[0, k], "--", color=colour, lw=1.2)
+            ax.plot(t, sim[:, k] - sim[0, k], "-", color=colour, lw=1.2, label=f"d{AXES[k]}")
+        ax.set_xlabel("t (cycles)")
+        ax.set_ylabel("displacement (mm)")
+        angle_t = np.degrees(comp.motion.rotation_angles())
+        if angle_t.max() > 0.5:
+            twin = ax.twinx()
+            twin.plot(t, angle_t, "--", color="tab:gray", lw=1.2)
+            twin.plot(t, np.degrees(simulated[h.component].rotation_angles()), "-",
+                      color="tab:gray", lw=1.2)
+            twin.set_ylabel("rotation (deg, grey)")
+        ax.legend(fontsize=7, loc="upper left")
+        ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
-    fig.suptitle(title)
+    fig.suptitle(f"{toy.name}: target (dashed) against simulated (solid)")
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=80)
     plt.close(fig)

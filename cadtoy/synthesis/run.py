@@ -120,10 +120,7 @@ def write_outputs(s: Synthesis, out: Path, no_cad: bool, started: float) -> bool
         if best.sim is not None:
             for name, motion in best.sim.motions.items():
                 write_motion_csv(tmp / "motion" / f"{name}.csv", motion.rows())
-            targets = {h.component: h.target(s.toy) for h in s.toy.handles}
-            simulated = {h.component: best.sim.motions[h.component].apply(h.point[None])[:, 0]
-                         for h in s.toy.handles}
-            plot_trajectories(tmp / "trajectories.png", s.toy.name, targets, simulated)
+            plot_trajectories(tmp / "trajectories.png", s.toy, best.sim.motions)
         cad_seconds, checks = 0.0, None
         if not no_cad:
             from cadtoy.cad import build_outputs  # lazy: build123d takes seconds to import

@@ -1,0 +1,83 @@
+"""Synthesis per bundled example at the paper's 3000 iterations, beside the paper's Table 2
+times (2012 quad-core), and the convergence plot of the paper's Figure 6."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from cadtoy.spec import load_toy
+from cadtoy.synthesis.run import synthesize
+
+ROOT = Path(__file__).resolve().parents[1]
+ITERATIONS = int(os.environ.get("CADTOY_BENCH_ITERATIONS", "3000"))
+PAPER_SECONDS = {"robot-dj": 52, "crocodile-feeding": 36, "construction-site": 135,
+                 "new-year": 96, "lazy-drawer-1": 62, "lazy-drawer-2": 37, "lazy-drawer-3": 33}
+FIGURE_6_TOY = os.environ.get("CADTOY_BENCH_FIG6", "crocodile-feeding")
+
+
+def toy_size(toy) -> tuple[int, int, int]:
+    """(components, chains, frames); a chain is a component tree hanging from the base."""
+    chains = sum(c.parent == "base" for c in toy.components)
+    return len(toy.components), chains, toy.frames
+
+
+def parts_list(design) -> str:
+    counts: dict[str, int] = {}
+    for p in design.parts:
+        if p.shares is None:
+            counts[p.type] = counts.get(p.type, 0) + 1
+    return ", ".join(f"{n} {t}" for t, n in sorted(counts.items()))
+
+
+def run() -> list[dict]:
+    rows = []
+    for name, paper in PAPER_SECONDS.items():
+        spec = ROOT / "examples" / name / "toy.yaml"
+        if not spec.exists():
+            continue
+        toy = load_toy(spec)
+        start = time.perf_counter()
+        s = synthesize(toy, toy.options.seed, ITERATIONS, progress=False)
+        seconds = time.perf_counter() - start
+        errors = s.best.sim.errors() if s.best.sim is not None else {}
+        worst = max((e.rms_error_mm for e in errors.values()), default=float("nan"))
+        comps, chains, frames = toy_size(toy)
+        rows.append({"toy": name, "components": comps, "chains": chains, "frames": frames,
+                     "parts": parts_list(s.best.design), "feasible": s.best.feasible,
+                     "collisions": s.best.collisions, "synth s": seconds, "paper s": paper,
+                     "ratio": seconds / paper, "worst rms mm": worst,
+                     "% of diagonal": 100 * worst / toy.box.diagonal})
+    figure_6(ROOT / "out" / "bench" / "convergence.png")
+    return rows
+
+
+def figure_6(path: Path) -> None:
+    """Best cost against iteration with and without constrained sampling and the adaptive
+    Gaussian (paper Figure 6), on one example; the figure is written to ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    toy = load_toy(ROOT / "examples" / FIGURE_6_TOY / "toy.yaml")
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for label, cs, ag in (("plain annealing", False, False), ("+ constrained sampling", True,
+                          False), ("+ adaptive Gaussian", False, True), ("both", True, True)):
+        s = synthesize(toy, toy.options.seed, ITERATIONS, constrained=cs, adaptive=ag,
+                       progress=False)
+        h = np.where(np.isfinite(s.result.history), s.result.history, np.nan)
+        ax.plot(np.arange(1, len(h) + 1), h, label=label)
+    ax.set_yscale("log")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("best cost C(x)")
+    ax.set_title(f"Convergence on {FIGURE_6_TOY} (paper Figure 6)")
+    ax.legend()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    print(f"convergence plot: {path.relative_to(ROOT)}")

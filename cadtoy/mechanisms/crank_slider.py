@@ -1,0 +1,211 @@
+"""Crank-slider: a crank of radius ``r`` on the axis, a rod of length ``l`` to a slider on a
+straight guide in the yz plane (direction angle ``guide``, offset ``e`` from the axis).
+
+With psi = θ + phase, u = (cos guide, sin guide), n = (-sin guide, cos guide) (y, z):
+
+    pin P = r (cos psi, sin psi),
+    slider S = e n + s u,   s = r cos(psi - guide) + sqrt(l² - (e - r sin(psi - guide))²),
+
+which turns fully when l > r + |e|. Outputs: the crank ``pin`` (circle), the ``slider`` plus an
+extension ``ext`` along the guide (line), or a ``coupler`` point P + lam (S - P) + mu perp(rod)
+(approximately an ellipse). Handles sit ``ox`` along x.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from cadtoy.mechanisms import primitives as prim
+from cadtoy.mechanisms import proxies as px
+from cadtoy.mechanisms.base import FAB, ParamSpec, Part, wrap
+
+OUTPUT_PARAMS = {"pin": (), "slider": ("ext",), "coupler": ("lam", "mu")}
+
+
+@dataclass(frozen=True, kw_only=True)
+class CrankSlider(Part):
+    """Crank-slider (mm, rad)."""
+
+    TYPE: ClassVar[str] = "crank_slider"
+    FOLLOWERS: ClassVar[tuple[str, ...]] = ("pin", "slider", "coupler")
+
+    follower: str = "slider"
+    r: float = 15.0
+    l: float = 50.0
+    e: float = 0.0
+    guide: float = 0.0  # guide direction: angle from +y toward +z
+    phase: float = 0.0
+    ox: float = 0.0
+    ext: float = 40.0
+    lam: float = 0.5
+    mu: float = 0.0
+
+    MESSAGES: ClassVar[dict[str, str]] = {
+        "rod": "the rod l = {p.l:.1f} mm is {m:.1f} mm too short to turn the crank fully "
+        "(it needs l > r + |e| + 1 = {p.r:.1f} + {p.e_abs:.1f} + 1): lengthen l, or reduce r "
+        "or |e|",
+    }
+
+    @property
+    def e_abs(self) -> float:
+        return abs(self.e)
+
+    def names(self):
+        return ("r", "l", "e", "guide", "phase", "ox") + OUTPUT_PARAMS[self.follower]
+
+    def _specs(self, box):
+        X, Y, Z = box
+        D = min(Y, Z)
+        return [ParamSpec("r", FAB.hub + 3, 0.35 * D), ParamSpec("l", 10.0, 1.5 * Y),
+                ParamSpec("e", -0.3 * D, 0.3 * D),
+                ParamSpec("guide", -2 * np.pi, 2 * np.pi, "angle"),
+                ParamSpec("phase", -2 * np.pi, 2 * np.pi, "angle"),
+                ParamSpec("ox", -X / 4, X / 4), ParamSpec("ext", -Y, 1.5 * Y),
+                ParamSpec("lam", -0.5, 1.5), ParamSpec("mu", -0.5 * Y, 0.5 * Y)]
+
+    def _linkage(self, p, theta):
+        """Pin (B, N, 2), slider (B, N, 2), guide direction u (B, 1, 2), all (y, z)."""
+        psi = theta + p["phase"]
+        g = p["guide"]
+        u = np.stack([np.cos(g), np.sin(g)], -1)
+        n = np.stack([-np.sin(g), np.cos(g)], -1)
+        pin = p["r"][..., None] * np.stack([np.cos(psi), np.sin(psi)], -1)
+        pu, pn = p["r"] * np.cos(psi - g), p["r"] * np.sin(psi - g)
+        s = pu + np.sqrt(np.maximum(p["l"] ** 2 - (p["e"] - pn) ** 2, 0.0))
+        slider = p["e"][..., None] * n + s[..., None] * u
+        return pin, slider, u
+
+    def _handles(self, p, theta):
+        pin, slider, u = self._linkage(p, theta)
+        if self.follower == "pin":
+            yz = pin
+        elif self.follower == "slider":
+            yz = slider + p["ext"][..., None] * u
+        else:
+            d = (slider - pin) / p["l"][..., None]
+            perp = np.stack([-d[..., 1], d[..., 0]], -1)
+            yz = pin + p["lam"][..., None] * (slider - pin) + p["mu"][..., None] * perp
+        x = np.broadcast_to(p["ox"], yz.shape[:-1])
+        return np.concatenate([x[..., None], yz], -1)
+
+    def _rotations(self, p, theta):
+        if self.follower == "slider":
+            return None
+        if self.follower == "pin":
+            return px.rot_x(np.broadcast_to(theta + p["phase"], (len(p["r"]), len(theta))))
+        pin, slider, _ = self._linkage(p, theta)
+        d = slider - pin
+        return px.rot_x(np.arctan2(d[..., 1], d[..., 0]))
+
+    def _margins(self, p):
+        return {"rod": (p["l"] - p["r"] - np.abs(p["e"]) - 1.0)[:, 0]}
+
+    @property
+    def stroke(self) -> tuple[float, float]:
+        """(min, max) slider position s along the guide, mm (the guide's travel)."""
+        g = np.linspace(0, 2 * np.pi, 360, endpoint=False)
+        _, slider, u = self._linkage(self.batch(), g)
+        s = (slider[0] * u[0]).sum(-1)
+        return float(s.min()), float(s.max())
+
+    def proxies(self, theta):
+        theta = np.asarray(theta, float)
+        n = len(theta)
+        pin, slider, u = (a[0] for a in self._linkage(self.batch(), theta))
+        def at(yz, x):
+            return np.column_stack([np.full(len(yz), x), yz])
+
+        x_rod = FAB.plate
+        out = [px.cylinder("crank", [0, 0, 0], [1, 0, 0], self.r + FAB.hub, FAB.plate, n),
+               px.segment_box("rod", at(pin, x_rod), at(slider, x_rod), [1, 0, 0], FAB.bar,
+                              FAB.plate, pad=FAB.hub)]
+        lo, hi = self.stroke
+        uu = np.array([0.0, *u[0]])
+        nn = np.array([0.0, -u[0, 1], u[0, 0]])
+        g0 = self.e * nn + lo * uu + [x_rod, 0, 0]
+        g1 = self.e * nn + hi * uu + [x_rod, 0, 0]
+        out.append(px.segment_box("guide", np.tile(g0, (n, 1)), np.tile(g1, (n, 1)), nn,
+                                  FAB.bar, FAB.plate + 2 * FAB.clearance, pad=FAB.bar))
+        end = self.handle(theta)
+        if self.follower == "slider":
+            out.append(px.segment_box("link", at(slider, x_rod), end, [1, 0, 0], FAB.bar,
+                                      FAB.bar))
+        elif np.abs(end[:, 0] - x_rod).max() > FAB.bar:
+            out.append(px.segment_box("peg", np.column_stack([np.full(n, x_rod), end[:, 1:]]),
+                                      end, [0, 1, 0], FAB.bar, FAB.bar))
+        return out
+
+    @classmethod
+    def guesses(cls, follower, target, theta, box_size):
+        x, yz = target[:, 0].mean(), target[:, 1:]
+        if follower == "pin":
+            centre, r = prim.fit_circle(target, np.array([1.0, 0, 0]))
+            ang = np.arctan2(yz[:, 1], yz[:, 0])
+            phase = float(np.angle(np.exp(1j * (ang - theta)).mean()))
+            return [cls(follower="pin", r=r, l=2 * r + 10, phase=phase, ox=x)]
+        if follower == "slider":
+            return _guess_slider(target, theta, x)
+        return _guess_coupler(target, theta, x)
+
+
+def _guess_slider(target, theta, x) -> list[CrankSlider]:
+    """Line fit for the guide; the slider equation is linear in 6 lifted unknowns (docs)."""
+    yz = target[:, 1:]
+    _, d = prim.fit_line(target)
+    out = []
+    for sign in (1.0, -1.0):
+        g = np.arctan2(d[2], d[1]) + (0 if sign > 0 else np.pi)
+        u, n = np.array([np.cos(g), np.sin(g)]), np.array([-np.sin(g), np.cos(g)])
+        q, e = yz @ u, float((yz @ n).mean())
+        c, s = np.cos(theta), np.sin(theta)
+        A = np.column_stack([q, q * c, q * s, c, s, np.ones_like(q)])
+        sol, rms = prim.lstsq(A, q * q)
+        ext = sol[0] / 2
+        rc, rs = sol[1] / 2, -sol[2] / 2
+        r = float(np.hypot(rc, rs))
+        l2 = sol[5] + ext * ext + r * r + e * e
+        if r <= 0 or l2 <= 0:
+            continue
+        phase = float(wrap(np.arctan2(rs, rc) + g))
+        out.append((rms, CrankSlider(follower="slider", r=r, l=float(np.sqrt(l2)), e=e,
+                                     guide=float(wrap(g)), phase=phase, ox=x, ext=float(ext))))
+    return [p for _, p in sorted(out, key=lambda t: t[0])]
+
+
+def _guess_coupler(target, theta, x) -> list[CrankSlider]:
+    """|H - P| is constant (3 lifted unknowns give r, phase). The slider's line n.S = e with
+    S = P + l R(-kappa)(H - P)/rho is one linear relation a.P + b.H = c, whose null vector
+    gives n = (a + b)/|a + b|, l = rho |b|/|a + b| and kappa from the direction of b (docs)."""
+    yz = target[:, 1:]
+    hy, hz = yz.T
+    c, s = np.cos(theta), np.sin(theta)
+    A = np.column_stack([hy * c + hz * s, hz * c - hy * s, np.ones_like(hy)])
+    sol, _ = prim.lstsq(A, hy * hy + hz * hz)
+    r = float(np.hypot(sol[0], sol[1]) / 2)
+    phase = float(np.arctan2(sol[1], sol[0]))
+    rho = float(np.sqrt(max(sol[2] + r * r, 1e-12)))
+    psi = theta + phase
+    pin = r * np.column_stack([np.cos(psi), np.sin(psi)])
+    M = np.column_stack([pin, yz, -np.ones(len(pin))])
+    scale = np.linalg.norm(M, axis=0)
+    v, _ = prim.null_vector(M / scale)
+    v = v / scale
+    k = 1.0 / np.hypot(*(v[:2] + v[2:4]))
+    nv, b, e = k * (v[:2] + v[2:4]), k * v[2:4], k * v[4]
+    l = rho * float(np.hypot(*b))
+    kappa = float(np.arctan2(b[1], b[0]) - np.arctan2(nv[1], nv[0]))
+    ck, sk = np.cos(kappa), np.sin(kappa)
+    rel = (yz - pin) / rho
+    slider = pin + l * np.column_stack([ck * rel[:, 0] + sk * rel[:, 1],
+                                        -sk * rel[:, 0] + ck * rel[:, 1]])
+    u = np.array([nv[1], -nv[0]])
+    if ((slider - pin) @ u).mean() < 0:
+        u, e = -u, -e
+    if l <= 0:
+        return []
+    return [CrankSlider(follower="coupler", r=r, l=l, e=float(e),
+                        guide=float(np.arctan2(u[1], u[0])), phase=float(wrap(phase)), ox=x,
+                        lam=float(rho * ck / l), mu=float(rho * sk))]

@@ -1,0 +1,130 @@
+"""Double cam: the union of two eccentric ellipses turned ``delta`` apart, giving two unequal
+lifts per turn. A flat face rests on the union, so its lift is the larger of the two support
+functions: h(psi) = max(h1(psi), h2(psi + delta)) (see ``ellipse_cam.support``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from cadtoy.mechanisms.base import FAB, ParamSpec, wrap
+from cadtoy.mechanisms.ellipse_cam import axle_distance, fit_support, max_radius, support
+from cadtoy.mechanisms.followers import GRID, Cam
+
+MIN_RISE = 1.0  # mm each lobe must stand above the other ellipse
+MIN_ARC = 60.0  # degrees of the turn each lobe must carry the follower
+WINDOW = 10  # consecutive frames fitted as one ellipse when initialising
+
+
+@dataclass(frozen=True, kw_only=True)
+class DoubleCam(Cam):
+    """Double cam (mm, rad); ellipse i has semi-axes (a_i, b_i) and offset e_i; ellipse 2 is
+    turned by ``delta`` from ellipse 1. Follower fields in ``Cam``."""
+
+    TYPE: ClassVar[str] = "double_cam"
+    FOLLOWERS: ClassVar[tuple[str, ...]] = ("translating_flat", "helical")
+    PROFILE: ClassVar[tuple[str, ...]] = ("a1", "b1", "e1", "a2", "b2", "e2", "delta")
+
+    a1: float = 30.0
+    b1: float = 22.0
+    e1: float = 8.0
+    a2: float = 24.0
+    b2: float = 18.0
+    e2: float = 8.0
+    delta: float = np.pi
+
+    MESSAGES: ClassVar[dict[str, str]] = {
+        "hub1": "ellipse 1 passes {m:.1f} mm too close to the axle: reduce e1 or enlarge a1, b1",
+        "hub2": "ellipse 2 passes {m:.1f} mm too close to the axle: reduce e2 or enlarge a2, b2",
+        "rise1": "lobe 1 stands {m:.1f} mm too little above ellipse 2: enlarge a1 + e1 or turn "
+        "delta toward 180°",
+        "rise2": "lobe 2 stands {m:.1f} mm too little above ellipse 1: enlarge a2 + e2 or turn "
+        "delta toward 180°",
+        "arc1": "lobe 1 carries the follower {m:.0f}° less than the 60° of the turn it must: "
+        "enlarge it or turn delta toward 180°",
+        "arc2": "lobe 2 carries the follower {m:.0f}° less than the 60° of the turn it must: "
+        "enlarge it or turn delta toward 180°",
+        **Cam.FOLLOWER_MESSAGES,
+    }
+
+    def _specs(self, box):
+        D = min(box[1], box[2])
+        lo, hi = FAB.hub + 3, 0.4 * D
+        return [ParamSpec("a1", lo, hi), ParamSpec("b1", lo, hi), ParamSpec("e1", 0.0, 0.25 * D),
+                ParamSpec("a2", lo, hi), ParamSpec("b2", lo, hi), ParamSpec("e2", 0.0, 0.25 * D),
+                ParamSpec("delta", -2 * np.pi, 2 * np.pi, "angle"), *self._follower_specs(box)]
+
+    def _lobes(self, p, psi):
+        return (support(p["a1"], p["b1"], p["e1"], psi),
+                support(p["a2"], p["b2"], p["e2"], psi + p["delta"]))
+
+    def _lift(self, p, psi):
+        return np.maximum(*self._lobes(p, psi))
+
+    def _r_max(self, p):
+        return np.maximum(max_radius(p["a1"], p["b1"], p["e1"]),
+                          max_radius(p["a2"], p["b2"], p["e2"]))[:, 0]
+
+    def _margins(self, p):
+        h1, h2 = self._lobes(p, GRID)
+        out = {
+            "hub1": axle_distance(p["a1"], p["b1"], p["e1"])[:, 0] - FAB.hub,
+            "hub2": axle_distance(p["a2"], p["b2"], p["e2"])[:, 0] - FAB.hub,
+            "rise1": (h1 - h2).max(1) - MIN_RISE,
+            "rise2": (h2 - h1).max(1) - MIN_RISE,
+            "arc1": (h1 >= h2).mean(1) * 360 - MIN_ARC,
+            "arc2": (h2 > h1).mean(1) * 360 - MIN_ARC,
+        }
+        out.update(self._follower_margins(p))
+        return out
+
+    @property
+    def profiles(self) -> tuple[np.ndarray, np.ndarray]:
+        """The two ellipses, (48, 2) each, cam frame (y, z), mm; the cam is their union."""
+        s = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+        one = np.column_stack([self.e1 + self.a1 * np.cos(s), self.b1 * np.sin(s)])
+        two = np.column_stack([self.e2 + self.a2 * np.cos(s), self.b2 * np.sin(s)])
+        c, sn = np.cos(self.delta), np.sin(self.delta)
+        return one, two @ np.array([[c, sn], [-sn, c]])
+
+    @property
+    def profile(self) -> np.ndarray:
+        """(96, 2) both ellipses' points (their hull bounds the cam)."""
+        return np.vstack(self.profiles)
+
+    def _fit_lift(self, theta, values, mode):
+        """The larger lobe covers >= 180° of the turn, so some window of consecutive frames
+        lies on one ellipse: fit every window, keep the best, take the frames standing above
+        that ellipse as lobe 2 (the lift is the maximum) and fit it given the lift offset."""
+        offset = mode == "offset"
+        order = np.argsort(np.mod(theta, 2 * np.pi))
+        n, w = len(theta), WINDOW
+        if n < 2 * w:
+            return []
+        rows = order[(np.arange(n)[:, None] + np.arange(w)) % n]
+        fits = [fit_support(-theta[r], values[r], offset) for r in rows]
+        scored = sorted((f[0]["rms"], i) for i, f in enumerate(fits) if f)
+        if not scored:
+            return []
+        one = fits[scored[0][1]][0]
+        off = one.get("offset", 0.0)
+        h1 = support(one["a"], one["b"], one["e"], theta + one["phase"]) + off
+        tol = 1e-3 * np.ptp(values) + 3 * np.sqrt(one["rms"])
+        above = values - h1 > tol
+        if above.sum() < 5:
+            return []
+        two = fit_support(-theta[above], values[above] - off, offset=False)
+        if not two:
+            return []
+        two = two[0]
+        h2 = support(two["a"], two["b"], two["e"], theta + two["phase"]) + off
+        out = {"a1": one["a"], "b1": one["b"], "e1": one["e"], "a2": two["a"], "b2": two["b"],
+               "e2": two["e"], "phase": one["phase"],
+               "delta": float(wrap(two["phase"] - one["phase"])),
+               "rms": float(np.sqrt(np.mean((np.maximum(h1, h2) - values) ** 2)))}
+        if offset:
+            out["offset"] = off
+        return [out]

@@ -1,0 +1,230 @@
+"""Ellipse cam: an ellipse with semi-axis ``a`` along its offset direction and ``b`` across, its
+centre ``e`` from the axis along ``a`` (e = 0 gives two lifts per turn, e > 0 one).
+
+Closed forms (cam angle psi, the cam's ``a`` direction at angle psi from +y):
+
+- support in +y (flat face, ridged rim under a plate lever):
+  h(psi) = e cos psi + sqrt(a² cos² psi + b² sin² psi);
+- a roller rides the pitch ellipse itself (the printed profile is its inward offset by the
+  roller radius): the radius along +y is the positive root of the ray-ellipse quadratic;
+- a flat lever through a pivot is tangent to the ellipse: tangents from the pivot to the unit
+  circle after the affine map that takes the ellipse to it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from cadtoy.mechanisms.base import FAB, ParamSpec
+from cadtoy.mechanisms.followers import GRID, TRANSLATING_PRESSURE, Cam
+
+
+def support(a, b, e, psi):
+    """Support of the ellipse in the direction at angle psi from its ``a`` axis."""
+    c, s = np.cos(psi), np.sin(psi)
+    return e * c + np.sqrt((a * c) ** 2 + (b * s) ** 2)
+
+
+def radius(a, b, e, psi):
+    """Distance from the axis to the ellipse along the ray at angle psi from its ``a`` axis."""
+    c, s = np.cos(psi), np.sin(psi)
+    A = (c / a) ** 2 + (s / b) ** 2
+    B = e * c / a**2
+    C = (e / a) ** 2 - 1.0
+    return (B + np.sqrt(np.maximum(B * B - A * C, 0.0))) / A
+
+
+def axle_distance(a, b, e):
+    """Distance from the axis (``e`` from the centre along ``a``) to the ellipse, mm."""
+    d2 = np.where(a > b, a * a - b * b, 1.0)
+    inner = (a > b) & (a * e < d2)
+    return np.where(inner, b * np.sqrt(np.clip(1 - e * e / d2, 0, None)), a - np.abs(e))
+
+
+def max_radius(a, b, e):
+    """Largest distance from the axis to the ellipse, mm."""
+    d2 = np.where(b > a, b * b - a * a, 1.0)
+    inner = (b > a) & (a * e < d2)
+    return np.where(inner, b * np.sqrt(1 + e * e / d2), a + np.abs(e))
+
+
+def _profile_from(c: np.ndarray) -> list[dict]:
+    """Recover (a, b, e, phase) from the coefficients (2e cos φ, 2e sin φ, K0, K2 cos 2φ,
+    K2 sin 2φ) of the support equation; K0 = (a² + b² - e²)/2, K2 = (a² - b² - e²)/2."""
+    e = np.hypot(c[0], c[1]) / 2
+    if e > 1e-6:
+        phi = np.arctan2(c[1], c[0])
+        k2 = c[3] * np.cos(2 * phi) + c[4] * np.sin(2 * phi)
+    else:
+        phi = np.arctan2(c[4], c[3]) / 2
+        k2 = np.hypot(c[3], c[4])
+    a2, b2 = c[2] + k2 + e * e, c[2] - k2
+    if not (a2 > 0 and b2 > 0):
+        return []
+    return [{"a": float(np.sqrt(a2)), "b": float(np.sqrt(b2)), "e": float(e),
+             "phase": float(phi)}]
+
+
+def fit_support(chi: np.ndarray, d: np.ndarray, offset: bool) -> list[dict]:
+    """Ellipse whose support in cam directions chi - phase is ``d`` (N,) (+ an unknown
+    ``offset`` when asked): exact linear least squares on d² after lifting (docs)."""
+    c1, s1, c2, s2 = np.cos(chi), np.sin(chi), np.cos(2 * chi), np.sin(2 * chi)
+    one = np.ones_like(chi)
+    if offset:
+        A = np.column_stack([d, one, d * c1, d * s1, c1, s1, c2, s2])
+    else:
+        A = np.column_stack([d * c1, d * s1, one, c2, s2])
+    sol, *_ = np.linalg.lstsq(A, d * d, rcond=None)
+    rms = float(np.sqrt(np.mean((A @ sol - d * d) ** 2)))
+    if offset:
+        L = sol[0] / 2
+        coef = np.array([sol[2], sol[3], sol[1] + L * L, sol[6], sol[7]])
+        out = _profile_from(coef)
+        for o in out:
+            o["offset"] = float(L)
+    else:
+        out = _profile_from(sol)
+    for o in out:
+        o["rms"] = rms
+    return out
+
+
+def fit_radius(chi: np.ndarray, y: np.ndarray) -> list[dict]:
+    """Ellipse whose radius along cam directions chi - phase is ``y - offset``: the lifted ray-
+    ellipse equation is linear in 12 coefficients (docs)."""
+    c1, s1, c2, s2 = np.cos(chi), np.sin(chi), np.cos(2 * chi), np.sin(2 * chi)
+    one = np.ones_like(chi)
+    yy = y * y
+    A = np.column_stack([y, one, yy * c2, yy * s2, y * c2, y * s2, c2, s2, y * c1, y * s1,
+                         c1, s1])
+    sol, *_ = np.linalg.lstsq(A, yy, rcond=None)
+    rms = float(np.sqrt(np.mean((A @ sol - yy) ** 2)))
+    L = sol[0] / 2
+    q = np.hypot(sol[2], sol[3])
+    phi2 = np.arctan2(sol[3], sol[2])
+    E = np.hypot(sol[8], sol[9])
+    if E > 1e-9:
+        phi = np.arctan2(sol[9], sol[8])
+        q = sol[2] * np.cos(2 * phi) + sol[3] * np.sin(2 * phi)
+    else:
+        phi = phi2 / 2
+    kappa = sol[1] + L * L
+    if not -1 < q < 1:
+        return []
+    e = E / (2 * (1 - q))
+    a2 = kappa / (1 - q) + e * e
+    b2 = a2 * (1 - q) / (1 + q)
+    if not (a2 > 0 and b2 > 0):
+        return []
+    return [{"a": float(np.sqrt(a2)), "b": float(np.sqrt(b2)), "e": float(e),
+             "phase": float(phi), "offset": float(L), "rms": rms}]
+
+
+@dataclass(frozen=True, kw_only=True)
+class EllipseCam(Cam):
+    """Ellipse cam (mm, rad); follower fields in ``Cam``."""
+
+    TYPE: ClassVar[str] = "ellipse_cam"
+    FOLLOWERS: ClassVar[tuple[str, ...]] = (
+        "translating_flat", "translating_roller", "rocker_z", "rocker_x", "helical")
+    PROFILE: ClassVar[tuple[str, ...]] = ("a", "b", "e")
+
+    a: float = 30.0
+    b: float = 22.0
+    e: float = 6.0
+
+    MESSAGES: ClassVar[dict[str, str]] = {
+        "hub": "the profile passes {m:.1f} mm too close to the axle (it needs "
+        f"{FAB.hub:.0f} mm of material): reduce e = {{p.e:.1f}} or enlarge a and b",
+        "curvature": "the pitch ellipse bends {m:.1f} mm tighter than 2.5 roller radii: "
+        "use a smaller roller or a rounder ellipse (a closer to b)",
+        "pressure": "the roller's pressure angle exceeds 30° by {m:.1f}°: reduce the "
+        "eccentricity (a - b, e) or enlarge the ellipse",
+        **Cam.FOLLOWER_MESSAGES,
+    }
+
+    def _specs(self, box):
+        D = min(box[1], box[2])
+        return [ParamSpec("a", FAB.hub + 3, 0.4 * D), ParamSpec("b", FAB.hub + 3, 0.4 * D),
+                ParamSpec("e", 0.0, 0.25 * D), *self._follower_specs(box)]
+
+    def _lift(self, p, psi):
+        if self.follower == "translating_roller":
+            return radius(p["a"], p["b"], p["e"], psi)
+        return support(p["a"], p["b"], p["e"], psi)
+
+    def _r_max(self, p):
+        r = max_radius(p["a"], p["b"], p["e"])[:, 0]
+        return r - p["roller"][:, 0] if self.follower == "translating_roller" else r
+
+    def _rocker_x_direct(self, p, psi):
+        a, b, e, Y, Z = p["a"], p["b"], p["e"], p["pivot_y"], p["pivot_z"]
+        c, s = np.cos(psi), np.sin(psi)
+        qy, qz = (Y * c + Z * s - e) / a, (-Y * s + Z * c) / b
+        base = np.arctan2(qz, qy)
+        off = np.arccos(np.clip(1 / np.hypot(qy, qz), -1.0, 1.0))
+        best_up, best_ang = None, None
+        for sgn in (1.0, -1.0):
+            tau = base + sgn * off
+            ty, tz = e + a * np.cos(tau), b * np.sin(tau)
+            dy, dz = ty * c - tz * s - Y, ty * s + tz * c - Z
+            ny, nz = -dz, dy
+            away = ny * (e * c - Y) + nz * (e * s - Z)
+            up = np.where(away > 0, -ny, ny) / np.hypot(dy, dz)
+            ang = np.arctan2(dz, dy)
+            if best_up is None:
+                best_up, best_ang = up, ang
+            else:
+                best_ang = np.where(up > best_up, ang, best_ang)
+        return best_ang
+
+    def _margins(self, p):
+        a, b, e = p["a"][:, 0], p["b"][:, 0], p["e"][:, 0]
+        out = {}
+        if self.follower == "translating_roller":
+            rho = p["roller"][:, 0]
+            out["hub"] = axle_distance(a, b, e) - rho - FAB.hub
+            out["curvature"] = np.minimum(b * b / a, a * a / b) - 2.5 * rho
+            out["pressure"] = TRANSLATING_PRESSURE - self._pressure(p).max(1)
+        else:
+            out["hub"] = axle_distance(a, b, e) - FAB.hub
+        out.update(self._follower_margins(p))
+        return out
+
+    def _pressure(self, p):
+        """(B, G) roller pressure angle (degrees) on the margin grid."""
+        psi = GRID
+        t = radius(p["a"], p["b"], p["e"], psi)
+        ty, tz = t * np.cos(psi), t * np.sin(psi)
+        ny, nz = (ty - p["e"]) / p["a"] ** 2, tz / p["b"] ** 2
+        cosang = (ny * np.cos(psi) + nz * np.sin(psi)) / np.hypot(ny, nz)
+        return np.degrees(np.arccos(np.clip(cosang, -1, 1)))
+
+    @property
+    def profile(self) -> np.ndarray:
+        s = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+        pts = np.column_stack([self.e + self.a * np.cos(s), self.b * np.sin(s)])
+        if self.follower == "translating_roller":
+            n = np.column_stack([self.b * np.cos(s), self.a * np.sin(s)])
+            pts -= self.roller * n / np.linalg.norm(n, axis=1, keepdims=True)
+        return pts
+
+    @property
+    def pitch_curve(self) -> np.ndarray:
+        """(48, 2) the roller centre's path (the ellipse itself), cam frame (y, z), mm."""
+        s = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+        return np.column_stack([self.e + self.a * np.cos(s), self.b * np.sin(s)])
+
+    def _fit_lift(self, theta, values, mode):
+        if self.follower == "translating_roller":
+            return fit_radius(-theta, values)
+        return fit_support(-theta, values, offset=mode == "offset")
+
+    def _fit_tangent(self, theta, lever, pivot):
+        d = np.column_stack([np.cos(lever), np.sin(lever)])
+        n = np.column_stack([-d[:, 1], d[:, 0]])
+        n *= np.where(n[:, :1] >= 0, 1.0, -1.0)
+        return fit_support(np.arctan2(n[:, 1], n[:, 0]) - theta, n @ pivot, offset=False)

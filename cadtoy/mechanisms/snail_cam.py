@@ -1,0 +1,194 @@
+"""Snail cam: ``lobes`` slow rises of ``h`` from base radius ``r0``, each ending in a steep but
+finite drop on the trailing side (the cam turns toward +psi; turning it backwards jams it).
+
+The roller centre's path (pitch curve) is the smooth sawtooth, in the follower's view
+
+    r(psi) = r0 + h G(n psi),  G(x) = (asin k - w(x)) / (2 asin k),
+    w(x) = atan2(k sin x, 1 - k cos x) = sum_m k^m sin(m x) / m,
+
+which rises almost linearly over the lobe and drops over about 2 acos(k) / n of the turn;
+``k`` in (0, 1) sets how sudden the drop is (k -> 1 is the paper's r0 + h frac(n psi / 2 pi)).
+The printed profile is the pitch curve offset inward by the roller radius. The profile is not
+convex, so rockers ride a roller push rod (ball tip under the lever) instead of the cam.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from cadtoy.mechanisms.base import FAB, ParamSpec
+from cadtoy.mechanisms.followers import TRANSLATING_PRESSURE, Cam
+
+LOBE = np.linspace(0.0, 2 * np.pi, 240, endpoint=False)  # one lobe, where margins are checked
+K_RANGE = (0.5, 0.95)  # sharpness k: the spec bounds
+K_GRID = np.linspace(*K_RANGE, 10)
+
+
+def sawtooth(k, x):
+    """G(x) in [0, 1]."""
+    return (np.arcsin(k) - np.arctan2(k * np.sin(x), 1 - k * np.cos(x))) / (2 * np.arcsin(k))
+
+
+def sawtooth_derivs(k, x):
+    """G(x) and its first two derivatives in x."""
+    c, s = np.cos(x), np.sin(x)
+    D = 1 - 2 * k * c + k * k
+    norm = 2 * np.arcsin(k)
+    w = np.arctan2(k * s, 1 - k * c)
+    w1 = (k * c - k * k) / D
+    w2 = -k * (1 - k * k) * s / (D * D)
+    return (np.arcsin(k) - w) / norm, -w1 / norm, -w2 / norm
+
+
+@dataclass(frozen=True, kw_only=True)
+class SnailCam(Cam):
+    """Snail cam (mm, rad); follower fields in ``Cam``."""
+
+    TYPE: ClassVar[str] = "snail_cam"
+    FOLLOWERS: ClassVar[tuple[str, ...]] = ("translating_roller", "rocker_z", "rocker_x")
+    PROFILE: ClassVar[tuple[str, ...]] = ("r0", "h", "k")
+    PUSHROD: ClassVar[bool] = True
+
+    follower: str = "translating_roller"
+    r0: float = 20.0
+    h: float = 10.0
+    k: float = 0.85
+    lobes: int = 1
+
+    MESSAGES: ClassVar[dict[str, str]] = {
+        "hub": "the profile's base radius r0 - roller = {p.r0:.1f} - {p.roller:.1f} mm leaves "
+        "{m:.1f} mm too little material at the axle: raise r0",
+        "curvature": "the pitch curve bends {m:.1f} mm tighter than 2.5 roller radii (at the "
+        "drop): lower k = {p.k:.2f}, use a smaller roller, or raise r0",
+        "pressure": "the rise's pressure angle exceeds 30° by {m:.1f}°: raise r0, lower h, or "
+        "use fewer lobes",
+        **Cam.FOLLOWER_MESSAGES,
+    }
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not (isinstance(self.lobes, int | np.integer) and 1 <= self.lobes <= 4):
+            raise ValueError(f"snail_cam.lobes = {self.lobes!r}; use an integer 1..4")
+
+    def _specs(self, box):
+        D = min(box[1], box[2])
+        return [ParamSpec("r0", FAB.hub + 4, 0.3 * D), ParamSpec("h", 2.0, 0.2 * D),
+                ParamSpec("k", *K_RANGE), ParamSpec("lobes", 1, 4, "int"),
+                *self._follower_specs(box)]
+
+    def _lift(self, p, psi):
+        return p["r0"] + p["h"] * sawtooth(p["k"], self.lobes * psi)
+
+    def _lift_mid(self, p):
+        return p["r0"] + p["h"] / 2
+
+    def _r_max(self, p):
+        return (p["r0"] + p["h"])[:, 0]
+
+    def _margins(self, p):
+        n = self.lobes
+        G, G1, G2 = sawtooth_derivs(p["k"], LOBE)
+        r = p["r0"] + p["h"] * G
+        r1, r2 = p["h"] * n * G1, p["h"] * n * n * G2
+        rho = (r * r + r1 * r1) ** 1.5 / np.abs(r * r + 2 * r1 * r1 - r * r2)
+        rise = np.degrees(np.arctan2(np.maximum(r1, 0), r))
+        roller = p["roller"][:, 0]
+        out = {
+            "hub": p["r0"][:, 0] - roller - FAB.hub,
+            "curvature": rho.min(1) - 2.5 * roller,
+            "pressure": TRANSLATING_PRESSURE - rise.max(1),
+        }
+        out.update(self._follower_margins(p))
+        return out
+
+    @property
+    def pitch_curve(self) -> np.ndarray:
+        """(64 lobes, 2) roller centre path in the cam frame (y, z), mm."""
+        a = np.linspace(0, 2 * np.pi, 64 * self.lobes, endpoint=False)
+        r = self.r0 + self.h * sawtooth(self.k, -self.lobes * a)
+        return np.column_stack([r * np.cos(a), r * np.sin(a)])
+
+    @property
+    def profile(self) -> np.ndarray:
+        a = np.linspace(0, 2 * np.pi, 64 * self.lobes, endpoint=False)
+        G, G1, _ = sawtooth_derivs(self.k, -self.lobes * a)
+        r, dr = self.r0 + self.h * G, -self.h * self.lobes * G1
+        er = np.column_stack([np.cos(a), np.sin(a)])
+        et = np.column_stack([-np.sin(a), np.cos(a)])
+        normal = r[:, None] * er - dr[:, None] * et
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        return r[:, None] * er - self.roller * normal
+
+    def _fit_lift(self, theta, values, mode):
+        """Grid over lobes, k and phase (the lift is linear in h [and an offset] given those),
+        then Gauss-Newton on (k, phase) with the linear part solved at every step."""
+        best = []
+        for n in range(1, 5):
+            phi = np.linspace(0, 2 * np.pi / n, 72, endpoint=False)
+            G = sawtooth(K_GRID[:, None, None], n * (theta + phi[:, None]))  # (K, P, N)
+            res = _linear_part(G, values, mode)[-1]
+            for i in np.argsort(res, axis=None)[:2]:
+                ki, pi = np.unravel_index(i, res.shape)
+                best.append((res[ki, pi], n, K_GRID[ki], phi[pi]))
+        best.sort(key=lambda b: b[0])
+        out = []
+        for _, n, k, phi in best[:3]:
+            k, phi = _refine(theta, values, mode, n, k, phi)
+            h, off, res = _linear_part(sawtooth(k, n * (theta + phi)), values, mode)
+            if not h > 0:
+                continue
+            d = {"h": float(h), "k": float(k), "phase": float(phi), "lobes": n,
+                 "rms": float(np.sqrt(res))}
+            if mode == "offset":
+                d["offset"] = float(off)  # = rod + r0; _settle splits it
+            out.append(d)
+        return sorted(out, key=lambda d: d["rms"])
+
+    def _settle(self, box, rod: float | None = None) -> SnailCam:
+        """The base radius and roller leave the motion unchanged (with the rod compensating
+        r0; ``rod`` is then the fitted rod + r0): pick the most feasible pair."""
+        names, specs = self.names(), {s.name: s for s in self._specs(box)}
+        r0, roller = (a.ravel() for a in np.meshgrid(
+            np.linspace(specs["r0"].lo, specs["r0"].hi, 24),
+            np.linspace(specs["roller"].lo, specs["roller"].hi, 7), indexing="ij"))
+        V = np.repeat(self.vector()[None], len(r0), 0)
+        V[:, names.index("r0")], V[:, names.index("roller")] = r0, roller
+        if rod is not None:
+            V[:, names.index("rod")] = rod - r0
+        return self._most_feasible(V)
+
+def _linear_part(G, values, mode):
+    """Least-squares h (and offset) of values = h G + offset (mode "offset") or h (G - 1/2)
+    ("centred") over the last axis: (h, offset, mean squared residual)."""
+    if mode == "centred":
+        A = G - 0.5
+        h = (A * values).sum(-1) / (A * A).sum(-1)
+        return h, np.zeros_like(h), ((h[..., None] * A - values) ** 2).mean(-1)
+    Gm, vm = G.mean(-1, keepdims=True), values.mean()
+    A = G - Gm
+    h = (A * (values - vm)).sum(-1) / (A * A).sum(-1)
+    off = vm - h * Gm[..., 0]
+    return h, off, ((h[..., None] * G + off[..., None] - values) ** 2).mean(-1)
+
+
+def _refine(theta, values, mode, n, k, phi, iters: int = 8):
+    """Gauss-Newton on (k, phi) of the variable-projection residual, k kept in K_RANGE."""
+    step = 1e-6
+
+    def resid(kk, pp):
+        G = sawtooth(kk, n * (theta + pp))
+        h, off, _ = _linear_part(G, values, mode)
+        base = off if mode == "offset" else -h / 2
+        return h * G + base - values
+
+    for _ in range(iters):
+        r = resid(k, phi)
+        J = np.column_stack([(resid(k + step, phi) - r) / step, (resid(k, phi + step) - r) / step])
+        dx, *_ = np.linalg.lstsq(J, -r, rcond=None)
+        k, phi = float(np.clip(k + dx[0], *K_RANGE)), phi + dx[1]
+        if np.abs(dx).max() < 1e-12:
+            break
+    return k, phi
