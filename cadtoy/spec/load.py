@@ -21,6 +21,7 @@ from cadtoy.spec.fields import (
     string,
     vector,
 )
+from cadtoy.spec.gear_train import read_gear_train
 from cadtoy.spec.model import (
     CONNECTIONS,
     JOINT_TYPES,
@@ -91,7 +92,8 @@ def _read_yaml(p: Problems, path: Path) -> dict | None:
     except yaml.reader.ReaderError as exc:
         line = text.count("\n", 0, exc.position) + 1
         column = exc.position - text.rfind("\n", 0, exc.position)
-        p.add("", f"not valid YAML: {exc.reason} ({describe(exc.character)}) at line {line} "
+        char = chr(exc.character) if isinstance(exc.character, int) else exc.character
+        p.add("", f"not valid YAML: {exc.reason} ({describe(char)}) at line {line} "
               f"column {column}")
         return None
     except yaml.YAMLError as exc:
@@ -204,7 +206,8 @@ def _children(node: yaml.Node) -> list[yaml.Node]:
 
 def _build(p: Problems, raw: dict, path: Path) -> Toy | None:
     raw = mapping(p, raw, "", required=("cadtoy", "name", "frames", "box", "components",
-                                        "handles"), optional=("options", "printer"))
+                                        "handles"), optional=("options", "printer",
+                                                              "gear_train"))
     if "cadtoy" in raw and raw["cadtoy"] != 1:
         p.add("cadtoy", f"unsupported spec version {describe(raw['cadtoy'])}, expected 1")
     name = None
@@ -228,11 +231,15 @@ def _build(p: Problems, raw: dict, path: Path) -> Toy | None:
     handles = _handles(p, raw["handles"], components)
     if options is not None and components:
         _check_decompose(p, options, components)
+    train = None
+    if "gear_train" in raw:
+        train = read_gear_train(p, raw["gear_train"], "gear_train",
+                                {c.name for c in components[0]})
     if p.lines or box is None or name is None or options is None or printer is None:
         return None
     comps, warnings = components
     return Toy(name, frames, box, tuple(comps), tuple(handles), options, printer, path,
-               tuple(warnings))
+               tuple(warnings), train)
 
 
 def _box(p: Problems, raw: object) -> Box | None:
@@ -501,10 +508,27 @@ def _region(p: Problems, raw: object, path: str, comp: Component, point: np.ndar
 
 
 def oriented_bounds(shape: Shape) -> Region:
-    """The shape's oriented bounding box (trimesh's minimum-volume OBB)."""
+    """The shape's oriented bounding box: trimesh's minimum-volume OBB. A flat shape (a plane
+    mesh) gets the minimum-area rectangle in its plane (trimesh's 3D hull of coplanar points
+    needs networkx to repair it), and a nearly flat one that trimesh cannot bound the box along
+    its principal axes."""
     import trimesh
 
-    to_origin, extents = trimesh.bounds.oriented_bounds(shape.vertices)
+    pts = shape.vertices
+    mean = pts.mean(0)
+    _, _, vh = np.linalg.svd(pts - mean, full_matrices=False)
+    local = (pts - mean) @ vh.T
+    lo, hi = local.min(0), local.max(0)
+    if hi[2] - lo[2] <= 1e-9 * (hi[0] - lo[0]):
+        to_box, extents = trimesh.bounds.oriented_bounds_2D(local[:, :2])
+        T = np.linalg.inv(to_box)  # box frame -> the plane's 2D coordinates
+        center = mean + T[:2, 2] @ vh[:2] + (lo[2] + hi[2]) / 2 * vh[2]
+        axes = np.vstack([T[:2, :2].T @ vh[:2], vh[2]])
+        return Region(center, axes, np.array([extents[0], extents[1], hi[2] - lo[2]]) / 2)
+    try:
+        to_origin, extents = trimesh.bounds.oriented_bounds(pts)
+    except Exception:  # noqa: BLE001 - a degenerate hull can fail anywhere inside trimesh
+        return Region(mean + (lo + hi) / 2 @ vh, vh.copy(), (hi - lo) / 2)
     T = np.linalg.inv(to_origin)
     return Region(T[:3, 3].copy(), T[:3, :3].T.copy(), np.asarray(extents) / 2)
 

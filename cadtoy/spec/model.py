@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from cadtoy.rigid import RigidMotion
+from cadtoy.spec.gear_train import GearTrain
 
 PART_TYPES = (
     "ellipse_cam", "snail_cam", "double_cam", "crank_slider", "quick_return", "gear", "belt_pulley",
@@ -173,6 +174,7 @@ class Toy:
     printer: Printer
     path: Path | None = None
     warnings: tuple[str, ...] = ()
+    gear_train: GearTrain | None = None  # the gear_train extension (docs/gear_train.md)
 
     def component(self, name: str) -> Component:
         for c in self.components:
