@@ -18,6 +18,8 @@ import numpy as np
 MAX_REPORTED = 100  # problem lines shown; the rest are counted in one last line
 MAX_LINE = 500  # characters of one problem line after the file name
 BIG_INT = 10**100  # integers above this are shown abbreviated in messages
+MAX_MAGNITUDE = 1e6  # of any number: mm (a kilometre), degrees, cycles; beyond it float
+#                      precision and overflow (1e200 squared is inf) make the geometry meaningless
 
 
 @dataclass
@@ -166,7 +168,8 @@ def finite_float(value: object) -> float | None:
 
 def number(p: Problems, value: object, path: str, *, gt: float | None = None,
            ge: float | None = None, le: float | None = None) -> float | None:
-    """A finite real number (not a bool), optionally > gt, >= ge, <= le."""
+    """A finite real number (not a bool) of size at most MAX_MAGNITUDE, optionally > gt,
+    >= ge, <= le."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         p.add(path, f"expected a number, got {describe(value)}")
         return None
@@ -182,6 +185,9 @@ def number(p: Problems, value: object, path: str, *, gt: float | None = None,
         return None
     if le is not None and not v <= le:
         p.add(path, f"must be <= {le:g}, got {v:g}")
+        return None
+    if abs(v) > MAX_MAGNITUDE:
+        p.add(path, f"must be between {-MAX_MAGNITUDE:g} and {MAX_MAGNITUDE:g}, got {v:g}")
         return None
     return v
 

@@ -12,6 +12,7 @@ from scipy.interpolate import CubicSpline
 
 from cadtoy.rigid import RigidMotion
 from cadtoy.spec.fields import (
+    MAX_MAGNITUDE,
     Problems,
     describe,
     file_problem,
@@ -120,7 +121,11 @@ def _keyframes(p: Problems, raw: object, path: str, frames: int) -> np.ndarray |
         i = int(back[0]) + 1
         p.add(f"{ppath}[{i}][0]", f"t must be strictly increasing, {t[i]:g} follows {t[i - 1]:g}")
         return None
-    return interpolate_keyframes(t, v, kind, frames)
+    with np.errstate(all="ignore"):  # keyframes 1e-300 apart overflow the spline's slopes
+        try:
+            return interpolate_keyframes(t, v, kind, frames)
+        except ValueError:
+            return np.full(frames, np.nan)  # reported as non-finite by read_motion
 
 
 def interpolate_keyframes(t: np.ndarray, v: np.ndarray, kind: str, frames: int) -> np.ndarray:
@@ -170,6 +175,10 @@ def _frame_rows(p: Problems, raw: object, path: str, frames: int, base_dir: Path
                 else finite_float(v)
             if f is None:
                 p.add(path, f"{label(i)} value {k + 1} is not a finite number: {describe(v)}")
+                break
+            if k < 3 and abs(f) > MAX_MAGNITUDE:
+                p.add(path, f"{label(i)} value {k + 1} must be between {-MAX_MAGNITUDE:g} and "
+                      f"{MAX_MAGNITUDE:g} mm, got {f:g}")
                 break
             out[i, k] = f
         else:

@@ -48,18 +48,30 @@ def read_shape(p: Problems, raw: object, path: str, base_dir: Path) -> Shape | N
         size = vector(p, spec["size"], join(sub, "size"), gt=0)
         if len(p.lines) > before:
             return None
-        return _primitive("box", {"center": center, "size": size})
+        return _solid(p, sub, _primitive("box", {"center": center, "size": size}))
     radius = number(p, spec["radius"], join(sub, "radius"), gt=0)
     if kind == "sphere":
         if len(p.lines) > before:
             return None
-        return _primitive("sphere", {"center": center, "radius": radius})
+        return _solid(p, sub, _primitive("sphere", {"center": center, "radius": radius}))
     axis = vector(p, spec["axis"], join(sub, "axis"), nonzero=True)
     height = number(p, spec["height"], join(sub, "height"), gt=0)
     if len(p.lines) > before:
         return None
-    return _primitive("cylinder", {"center": center, "axis": axis / np.linalg.norm(axis),
-                                   "radius": radius, "height": height})
+    return _solid(p, sub, _primitive("cylinder", {"center": center,
+                                                  "axis": axis / np.linalg.norm(axis),
+                                                  "radius": radius, "height": height}))
+
+
+def _solid(p: Problems, path: str, shape: Shape) -> Shape | None:
+    """A primitive whose size is below the precision of its coordinates (size 1e-12 at
+    1e5 mm) comes out flat or as a point: refused."""
+    extent = np.ptp(shape.vertices, axis=0)
+    if not np.all(extent > 0) or not _has_area(shape.vertices, shape.faces):
+        p.add(path, "the shape is degenerate: its size is below the precision of its "
+              "coordinates")
+        return None
+    return shape
 
 
 def _primitive(kind: str, params: dict) -> Shape:
