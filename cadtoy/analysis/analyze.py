@@ -10,7 +10,7 @@ from fractions import Fraction
 import numpy as np
 
 from cadtoy.analysis.axes import DrivingAxis, driving_axes
-from cadtoy.analysis.classify import categorize, choose
+from cadtoy.analysis.classify import CANDIDATES, Category, categorize, choose
 from cadtoy.analysis.pca import Pca, pca
 from cadtoy.analysis.period import peak_k, turns_k
 from cadtoy.analysis.primitives import Fit, fit_circle, fit_ellipse, fit_helix, fit_line
@@ -161,11 +161,34 @@ def _classify(points: np.ndarray, scale: float, tol: Tolerance) -> dict:
     fits = tuple(f for f in fits if f is not None)
     best = choose(fits, p, len(points), tol)
     cat = categorize(best, p, tol)
+    primitive = "point" if best is None else best.kind
+    if cat.name == "unsupported" and _on_y_cylinder(points, p, tol):
+        primitive = "helix"
+        cat = Category("helical_y", "helical_y", CANDIDATES["helical_y"])
     return dict(
         points=points, k=turns_k(points, scale, tol), k_peak=peak_k(points, scale, tol), pca=p,
-        fits=fits, primitive="point" if best is None else best.kind, category=cat.name,
+        fits=fits, primitive=primitive, category=cat.name,
         nearest=cat.nearest, candidates=cat.candidates, reason=cat.reason,
     )
+
+
+def _on_y_cylinder(points: np.ndarray, p: Pca, tol: Tolerance) -> bool:
+    """A closed helical motion (paper Table 1, helical (y)): the points turn about a vertical
+    axis on a circle in xz, by at least a quarter turn, while y rises and falls (a follower
+    rod that lifts and spins). A true helix cannot close over a cycle, so this curve on a
+    cylinder is what a periodic helical handle traces."""
+    xz = points[:, [0, 2]]
+    A = np.column_stack([2 * xz, np.ones(len(xz))])
+    sol, *_ = np.linalg.lstsq(A, (xz**2).sum(1), rcond=None)
+    c = sol[:2]
+    r = float(np.sqrt(max(sol[2] + c @ c, 0.0)))
+    d = np.linalg.norm(xz - c, axis=1)
+    if r <= 0 or float(np.sqrt(np.mean((d - r) ** 2))) > tol.fit * p.extent:
+        return False
+    angles = np.unwrap(np.arctan2(xz[:, 1] - c[1], xz[:, 0] - c[0]))
+    swing = float(angles.max() - angles.min())
+    rise = float(np.ptp(points[:, 1]))
+    return swing >= np.pi / 2 and rise > tol.fit * p.extent and r > tol.fit * p.extent
 
 
 def _rotation_offset(

@@ -64,7 +64,8 @@ def helical_rows(center: list[float], lift: np.ndarray, turn_deg: np.ndarray) ->
 
 bob = ellipse_lift(12.0)                         # 0 .. 12 .. 0 mm, one ellipse-cam lift
 stand_lift = ellipse_lift(10.0)                  # 0 .. 10 mm
-stand_turn = 9.0 * stand_lift                    # 0 .. 90 deg, in step with the lift: a helix
+stand_turn = 360.0 * np.arange(FRAMES) / FRAMES  # one full turn per cycle while it rises and
+                                                 # falls: a closed helical motion
 
 spec = {
     "cadtoy": 1,
