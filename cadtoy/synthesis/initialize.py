@@ -98,7 +98,7 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
     warnings: list[str] = []
     while True:
         analysis = analyze_toy(toy)
-        axes, transmission = belts(axes_from(analysis))
+        axes, transmission, belt_warnings = belts(axes_from(analysis))
         main = next(a for a in axes if a.main)
         parts, targets, cats, fits = [], {}, {}, {}
         redo = None
@@ -129,25 +129,32 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
                         "parent's motion and its own relative to the parent")
         toy = decompose(toy, redo).toy
     design = Design(axes, tuple(parts) + transmission)
+    warnings += belt_warnings
     return Initial(toy, analysis, design, targets, cats, fits, tuple(warnings))
 
 
-def belts(axes: tuple[AxisState, ...]) -> tuple[tuple[AxisState, ...], tuple[PlacedPart, ...]]:
+def belts(axes: tuple[AxisState, ...]
+          ) -> tuple[tuple[AxisState, ...], tuple[PlacedPart, ...], list[str]]:
     """A belt-pulley from each belt-driven axis's parent to it (paper 5.2), at the end of the
     driven axis that reaches a wall. The axes come back with the turns the belts really give
-    (the nearest printable pulley pair when the ratio is not exact)."""
+    (the nearest printable pulley pair when the ratio is not exact, with a warning)."""
     from cadtoy.mechanisms.belt_pulley import BeltPulley
 
-    out, turns = [], {a.name: a.turns for a in axes}
+    out, turns, warnings = [], {a.name: a.turns for a in axes}, []
     for a in axes:  # parents come before their children
         if a.parent is None:
             continue
         parent = next(p for p in axes if p.name == a.parent)
         pulley = BeltPulley.for_ratio(a.turns / parent.turns, parent.position, a.position)
         turns[a.name] = turns[parent.name] * pulley.ratio
+        if turns[a.name] != a.turns:
+            warnings.append(f"{a.name}: no printable pulley pair gives {a.turns / parent.turns}"
+                            f" between axes {pulley.dist:.0f} mm apart; it turns "
+                            f"{turns[a.name]} times per cycle instead of {a.turns} (a taller box "
+                            "gives the belt room)")
         x = a.x_lo + 6.0 if a.x_lo <= parent.x_lo + 1e-6 else a.x_hi - 6.0
         out.append(PlacedPart(f"belt_pulley-{len(out) + 1}", pulley, parent.name, float(x),
                               to_axis=a.name))
     axes = tuple(dataclasses.replace(a, turns=turns[a.name]) for a in axes)
-    return axes, tuple(out)
+    return axes, tuple(out), warnings
 
