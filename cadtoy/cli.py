@@ -105,7 +105,10 @@ def _synth(args: argparse.Namespace) -> int:
         raise SpecError(problems)
     from cadtoy.synthesis.run import run_synth
 
-    return run_synth(toy, out, args.seed, args.iterations, args.no_cad, args.jobs)
+    start = Path(args.start) if args.start else None
+    if start is not None and not start.is_file():
+        raise SpecError([f"--from: {start}: file not found"])
+    return run_synth(toy, out, args.seed, args.iterations, args.no_cad, args.jobs, start)
 
 
 def _check_out(out) -> None:

@@ -92,6 +92,35 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
     return None if best is None else best[1]
 
 
+def keep_previous(init: Initial, previous: Design, tol: float) -> Initial:
+    """Motion editing (paper Figure 10): start from a previous design where it still fits. A
+    previous part is kept for a handle when it drives the same component from an axis turning at
+    the same speed and its handle follows the new target within ``tol`` mm rms; the others keep
+    their fresh initialisation."""
+    design = init.design
+    kept = []
+    for p in previous.parts:
+        if p.drives is None or p.drives not in init.targets:
+            continue
+        fresh = next(q for q in design.parts if q.drives == p.drives)
+        try:
+            old_axis, new_axis = previous.axis(p.axis), design.axis(fresh.axis)
+        except KeyError:
+            continue
+        if old_axis.turns != new_axis.turns:
+            continue
+        theta = new_axis.angles(init.toy.times)
+        offset = np.array([p.s, new_axis.y, new_axis.z])
+        err = float(np.sqrt(np.mean(np.sum((p.part.handle(theta) + offset
+                                            - init.targets[p.drives]) ** 2, axis=1))))
+        if err <= tol:
+            design = design.with_part(fresh.replace(part=p.part, s=p.s))
+            kept.append(p.drives)
+    note = (f"motion edit: kept the previous parts driving {', '.join(kept)}" if kept
+            else "motion edit: no previous part fits the new motions")
+    return dataclasses.replace(init, design=design, warnings=init.warnings + (note,))
+
+
 def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
     """Analyse, build axes, fit a part to every handle; decompose chains whose single part fits
     worse than N·δ_f (paper 5.2) and start again on the decomposed toy."""

@@ -15,11 +15,14 @@ from cadtoy import __version__
 from cadtoy.spec.model import Toy
 from cadtoy.synthesis import mechanism_file
 from cadtoy.synthesis.anneal import AnnealResult, Progress, anneal
+from cadtoy.synthesis.design import Design
 from cadtoy.synthesis.evaluate import Evaluation, Evaluator
-from cadtoy.synthesis.initialize import Initial, initialize
+from cadtoy.synthesis.initialize import Initial, initialize, keep_previous
 from cadtoy.synthesis.moves import Proposals
 from cadtoy.synthesis.outputs import atomic_folder, write_json, write_motion_csv
 from cadtoy.synthesis.plot import plot_trajectories
+
+KEEP_TOLERANCE = 0.01  # a previous part is kept when within 1% of the box diagonal, rms
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,11 +53,15 @@ def ignored_pairs(toy: Toy, design) -> frozenset[tuple[str, str]]:
 
 
 def synthesize(toy: Toy, seed: int, iterations: int, *, constrained: bool = True,
-               adaptive: bool = True, progress: bool | None = None) -> Synthesis:
-    """One seeded search: the same toy and seed give the same design."""
+               adaptive: bool = True, progress: bool | None = None,
+               previous: Design | None = None) -> Synthesis:
+    """One seeded search: the same toy and seed give the same design. ``previous``: a design
+    of an earlier version of the toy to start from where it still fits (motion editing)."""
     start = time.perf_counter()
     rng = np.random.default_rng(seed)
     init = initialize(toy, rng)
+    if previous is not None:
+        init = keep_previous(init, previous, KEEP_TOLERANCE * init.toy.box.diagonal)
     toy = init.toy
     evaluator = Evaluator(toy, {a.name: a.position for a in init.design.axes},
                           ignored_pairs(toy, init.design))
@@ -69,16 +76,18 @@ def synthesize(toy: Toy, seed: int, iterations: int, *, constrained: bool = True
 
 
 def _job(args) -> Synthesis:
-    toy, seed, iterations = args
-    return synthesize(toy, seed, iterations, progress=False)
+    toy, seed, iterations, previous = args
+    return synthesize(toy, seed, iterations, progress=False, previous=previous)
 
 
-def best_of(toy: Toy, seed: int, iterations: int, jobs: int) -> Synthesis:
+def best_of(toy: Toy, seed: int, iterations: int, jobs: int,
+            previous: Design | None = None) -> Synthesis:
     """``jobs`` seeded restarts (seed, seed + 1, ...) in processes; the best feasible wins."""
     if jobs <= 1:
-        return synthesize(toy, seed, iterations)
+        return synthesize(toy, seed, iterations, previous=previous)
     with ProcessPoolExecutor(jobs) as pool:
-        runs = list(pool.map(_job, [(toy, seed + i, iterations) for i in range(jobs)]))
+        runs = list(pool.map(_job, [(toy, seed + i, iterations, previous)
+                                    for i in range(jobs)]))
     return min(runs, key=lambda s: (not s.best.feasible, s.best.violation, s.best.terms.total))
 
 
@@ -135,14 +144,15 @@ def write_outputs(s: Synthesis, out: Path, no_cad: bool, started: float) -> bool
 
 
 def run_synth(toy: Toy, out: Path, seed: int | None, iterations: int | None, no_cad: bool,
-              jobs: int) -> int:
+              jobs: int, start: Path | None = None) -> int:
     """The synth command after validation: exit 0 (feasible) or 3 (no feasible design)."""
     started = time.perf_counter()
     seed = toy.options.seed if seed is None else seed
     iterations = toy.options.iterations if iterations is None else iterations
     toy = dataclasses.replace(toy, options=dataclasses.replace(toy.options, seed=seed,
                                                                iterations=iterations))
-    s = best_of(toy, seed, iterations, jobs)
+    previous = mechanism_file.read(start)[0] if start is not None else None
+    s = best_of(toy, seed, iterations, jobs, previous)
     feasible = write_outputs(s, out, no_cad, started)
     for w in s.initial.warnings:
         print(f"warning: {w}", file=sys.stderr)
