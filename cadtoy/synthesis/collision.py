@@ -63,8 +63,10 @@ def _aabb(p: Proxy) -> np.ndarray:
         radius, length = p.dims
         axis = R[:, :, 2]
         half = np.abs(axis) * length / 2 + radius * np.sqrt(np.clip(1 - axis**2, 0, None))
-    else:
-        return p.aabb()
+    else:  # convex hull: bound its vertices (matmul, much faster than einsum here)
+        pts = np.matmul(R, p.local_points().T) + (p.t[:1] if p.static else p.t)[:, :, None]
+        box = np.stack([pts.min(2), pts.max(2)], axis=1)
+        return np.broadcast_to(box, (len(p.t), 2, 3)) if p.static else box
     t = p.t[:1] if p.static else p.t
     box = np.stack([t - half, t + half], axis=1)
     return np.broadcast_to(box, (len(p.t), 2, 3)) if p.static else box

@@ -26,6 +26,7 @@ class Evaluation:
     depths: dict[tuple[str, str], float]
     world: CollisionWorld
     problems: tuple[str, ...]
+    excess: float = 0.0  # how far the problems are from solved: limits, residuals, regions
 
     @property
     def collisions(self) -> int:
@@ -38,9 +39,9 @@ class Evaluation:
 
     @property
     def violation(self) -> tuple[int, float]:
-        """(IK problems and handles out of their regions, summed collision depth): what the
-        escape phase drives to (0, 0)."""
-        return (len(self.problems), float(sum(self.depths.values())))
+        """(number of IK and region problems, their summed excess plus the summed collision
+        depth): what the escape phase drives to (0, 0)."""
+        return (len(self.problems), self.excess + float(sum(self.depths.values())))
 
 
 class Evaluator:
@@ -98,13 +99,17 @@ class Evaluator:
             if name not in {p.name for p in design.parts}:
                 world.remove(name)
         problems: list[str] = []
+        excess = 0.0
         for p in design.parts:
             if p.drives is not None:
                 motions[p.drives] = (previous.motions[p.drives] if p.name in same
                                      else self.handle_motion(design, p))
                 region = self.handles[p.drives].region
-                if not region.contains(motions[p.drives].point, tol=self.region_tol):
+                point = motions[p.drives].point
+                if not region.contains(point, tol=self.region_tol):
                     problems.append(f"{p.name}: the handle left the region of {p.drives}")
+                    local = np.abs(region.axes @ (point - region.center)) - region.half
+                    excess += float(np.linalg.norm(np.maximum(local, 0.0)))
             if p.name not in same:
                 world.set(p.name, self.body(design, p))
         depths = world.depths(design.merged_pairs)
@@ -112,11 +117,30 @@ class Evaluator:
         if len(motions) == len(self.handles):
             sim = simulate(self.toy, motions, previous=previous.sim if previous else None)
             problems += [str(x) for x in sim.problems]
+            if sim.problems:
+                excess += self.ik_excess(sim)
         else:
             missing = sorted(set(self.handles) - set(motions))
             problems.append(f"no part drives {', '.join(missing)}")
         terms = self.terms(design, sim, motions, depths, world)
-        return Evaluation(design, motions, sim, terms, depths, world, tuple(problems))
+        return Evaluation(design, motions, sim, terms, depths, world, tuple(problems), excess)
+
+    def ik_excess(self, sim: Simulation) -> float:
+        """Summed over frames: joint values beyond their limits (rad as mm at the box diagonal)
+        and handle residuals beyond the IK tolerance, mm."""
+        total = 0.0
+        for c in self.toy.components:
+            if c.joint.limits is None or c.name not in sim.joint_values:
+                continue
+            lo, hi = c.joint.limits
+            q = sim.joint_values[c.name]
+            scale = self.toy.box.diagonal if c.joint.type == "hinge" else 1.0
+            total += scale * float(np.sum(np.maximum(lo - q, 0) + np.maximum(q - hi, 0)))
+        for r in sim.results.values():
+            bound = min((x.bound for x in r.problems if x.kind == "unreachable"), default=None)
+            if bound is not None:
+                total += float(np.sum(np.maximum(r.residuals - bound, 0)))
+        return total
 
     def terms(self, design: Design, sim: Simulation | None, motions: dict[str, HandleMotion],
               depths: dict, world: CollisionWorld) -> cost.CostTerms:

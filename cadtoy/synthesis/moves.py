@@ -89,6 +89,7 @@ class Proposals:
     sigma: dict[tuple, np.ndarray] = field(default_factory=dict)
     history: dict[tuple, list[tuple[np.ndarray, float]]] = field(default_factory=dict)
     _specs: dict[tuple, tuple] = field(default_factory=dict)
+    _fresh: dict[tuple, Part | None] = field(default_factory=dict)
 
     @property
     def diag(self) -> float:
@@ -199,15 +200,19 @@ class Proposals:
         if not options:
             return None
         part_type, follower = options[int(self.rng.integers(len(options)))]
-        theta = design.axis(p.axis).angles(self.toy.times)
-        try:
-            fit = fit_part(part_type, follower, self.target(design, p), theta,
-                           self.toy.box.size, self.rng, starts=1, max_evals=TYPE_CHANGE_EVALS)
-        except ValueError:
-            return None
-        if not fit.feasible:
-            return None
-        return p.replace(part=fit.part)
+        a = design.axis(p.axis)
+        target = self.target(design, p)
+        key = (p.name, part_type, follower, a.turns, np.round(target, 2).tobytes())
+        if key not in self._fresh:  # the same change from the same place fits the same
+            try:
+                fit = fit_part(part_type, follower, target, a.angles(self.toy.times),
+                               self.toy.box.size, self.rng, starts=1,
+                               max_evals=TYPE_CHANGE_EVALS)
+            except ValueError:
+                fit = None
+            self._fresh[key] = fit.part if fit is not None and fit.feasible else None
+        part = self._fresh[key]
+        return None if part is None else p.replace(part=part)
 
     def split_or_merge(self, design: Design) -> Design | None:
         """Merge two gear systems on one axis that turn their outputs in opposite directions
