@@ -175,6 +175,38 @@ class Part:
                 out.append(f"{self.TYPE}/{self.follower}: {msg}")
         return out
 
+    def settle(self, box_size, keep=()) -> Self:
+        """The same motion with the values it leaves free (a roller riding the pitch curve, a
+        bevel module, a snail's base radius, a quick-return's scale) chosen for the widest
+        smallest margin, within the bounds for ``box_size``; ``keep`` names fields not to
+        touch."""
+        V = self._free_grid(np.asarray(box_size, float), set(keep))
+        if V is None:
+            return self
+        specs = self.param_specs(box_size)[:len(self.names())]
+        lo, hi = np.array([s.lo for s in specs]), np.array([s.hi for s in specs])
+        V = np.vstack([self.vector()[None], V])
+        V = V[((V >= lo) & (V <= hi)).all(1)]
+        if not len(V):
+            return self
+        m = np.column_stack(list(self._margins(self.batch(V)).values()))
+        return self.with_vector(V[int(np.argmax(np.nan_to_num(m, nan=-1e9).min(1)))])
+
+    def _free_grid(self, box: np.ndarray, keep: set) -> np.ndarray | None:
+        """(B, P) vectors with the same motion as this part's, or None when nothing is free."""
+        return None
+
+    def _grid(self, axes: dict[str, np.ndarray]) -> np.ndarray | None:
+        """This part's vector repeated over the product of ``axes`` (name -> values)."""
+        if not axes:
+            return None
+        names = self.names()
+        values = [a.ravel() for a in np.meshgrid(*axes.values(), indexing="ij")]
+        V = np.repeat(self.vector()[None], len(values[0]), 0)
+        for n, v in zip(axes, values, strict=True):
+            V[:, names.index(n)] = v
+        return V
+
     def validate(self) -> Self:
         """Raise ValueError with every violation; return the part when feasible."""
         problems = self.violations()

@@ -17,7 +17,7 @@ import numpy as np
 
 from cadtoy.mechanisms import primitives as prim
 from cadtoy.mechanisms import proxies as px
-from cadtoy.mechanisms.base import FAB, ParamSpec, Part, check_choice, wrap
+from cadtoy.mechanisms.base import FAB, ParamSpec, Part, check_choice
 
 DIAMETERS = (12, 16, 20, 24, 30, 36, 40, 48, 60)  # printable pitch diameters, mm
 MIN_WRAP = 120.0  # degrees of belt contact on the small pulley
@@ -149,15 +149,22 @@ class BeltPulley(Part):
     def guesses(cls, follower, target, theta, box_size):
         centre, radius = prim.fit_circle(target, np.array([1.0, 0, 0]))
         ang = prim.angles_about(target, centre, np.array([0, 1.0, 0]), np.array([0, 0, 1.0]))
-        rate, off = prim.linear_rate(theta, ang)
-        d1, d2, crossed = pulleys_for(rate)
-        return [cls(d1=d1, d2=d2, crossed=crossed, dist=float(np.hypot(*centre[1:])),
+        rate, _ = prim.linear_rate(theta, ang)
+        dist = float(np.hypot(*centre[1:]))
+        d1, d2, crossed = pulleys_for(rate, dist)
+        ratio = float(belt_ratio(d1, d2, crossed))
+        phase = float(np.angle(np.exp(1j * (ang - ratio * theta)).mean()))
+        return [cls(d1=d1, d2=d2, crossed=crossed, dist=dist,
                     heading=float(np.arctan2(centre[2], centre[1])), radius=radius,
-                    phase=float(wrap(off)), ox=float(centre[0]))]
+                    phase=phase, ox=float(centre[0]))]
 
 
-def pulleys_for(rate: float) -> tuple[int, int, bool]:
-    """The (d1, d2, crossed) whose ratio is nearest ``rate`` (ties: the larger pulleys)."""
-    best = min((abs(float(belt_ratio(a, b, x)) - rate), -(a + b), a, b, x)
-                for a in DIAMETERS for b in DIAMETERS for x in (False, True))
-    return best[2], best[3], best[4]
+def pulleys_for(rate: float, dist: float) -> tuple[int, int, bool]:
+    """The (d1, d2, crossed) whose ratio is nearest ``rate``, among those that fit ``dist``
+    apart when any does (ties: the larger pulleys, for grip)."""
+    pairs = sorted((abs(float(belt_ratio(a, b, x)) - rate), -(a + b), a, b, x)
+                   for a in DIAMETERS for b in DIAMETERS for x in (False, True))
+    for *_, a, b, x in pairs:
+        if not BeltPulley(d1=a, d2=b, crossed=x, dist=dist, radius=0.0).violations():
+            return a, b, x
+    return pairs[0][2:]

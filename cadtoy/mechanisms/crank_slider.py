@@ -152,27 +152,33 @@ class CrankSlider(Part):
 
 
 def _guess_slider(target, theta, x) -> list[CrankSlider]:
-    """Line fit for the guide; the slider equation is linear in 6 lifted unknowns (docs)."""
+    """Line fit for the guide; then the slider equation, linear in 6 lifted unknowns (exact),
+    and, robust to noise, r and phase from the first harmonic with ext and l by a 2-unknown
+    solve of (q - r cos chi - ext)² + (e - r sin chi)² = l²."""
     yz = target[:, 1:]
     _, d = prim.fit_line(target)
+    c, s = np.cos(theta), np.sin(theta)
     out = []
     for sign in (1.0, -1.0):
         g = np.arctan2(d[2], d[1]) + (0 if sign > 0 else np.pi)
         u, n = np.array([np.cos(g), np.sin(g)]), np.array([-np.sin(g), np.cos(g)])
         q, e = yz @ u, float((yz @ n).mean())
-        c, s = np.cos(theta), np.sin(theta)
-        A = np.column_stack([q, q * c, q * s, c, s, np.ones_like(q)])
-        sol, rms = prim.lstsq(A, q * q)
-        ext = sol[0] / 2
-        rc, rs = sol[1] / 2, -sol[2] / 2
-        r = float(np.hypot(rc, rs))
-        l2 = sol[5] + ext * ext + r * r + e * e
-        if r <= 0 or l2 <= 0:
-            continue
-        phase = float(wrap(np.arctan2(rs, rc) + g))
-        out.append((rms, CrankSlider(follower="slider", r=r, l=float(np.sqrt(l2)), e=e,
-                                     guide=float(wrap(g)), phase=phase, ox=x, ext=float(ext))))
-    return [p for _, p in sorted(out, key=lambda t: t[0])]
+        sol, _ = prim.lstsq(np.column_stack([q, q * c, q * s, c, s, np.ones_like(q)]), q * q)
+        rc, rs, ext = sol[1] / 2, -sol[2] / 2, sol[0] / 2
+        starts = [(rc, rs, ext, sol[5] + ext * ext + rc * rc + rs * rs + e * e)]
+        (rc, rs, _), _ = prim.lstsq(np.column_stack([c, -s, np.ones_like(q)]), q)
+        chi = theta + np.arctan2(rs, rc)
+        w, side = q - np.hypot(rc, rs) * np.cos(chi), e - np.hypot(rc, rs) * np.sin(chi)
+        (ext, k), _ = prim.lstsq(np.column_stack([2 * w, np.ones_like(w)]), w * w + side * side)
+        starts.append((rc, rs, ext, k + ext * ext))
+        for rc, rs, ext, l2 in starts:
+            r = float(np.hypot(rc, rs))
+            if r <= 0 or l2 <= 0:
+                continue
+            out.append(CrankSlider(follower="slider", r=r, l=float(np.sqrt(l2)), e=e,
+                                   guide=float(wrap(g)), phase=float(wrap(np.arctan2(rs, rc) + g)),
+                                   ox=x, ext=float(ext)))
+    return out
 
 
 def _guess_coupler(target, theta, x) -> list[CrankSlider]:

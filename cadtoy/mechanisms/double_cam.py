@@ -81,50 +81,60 @@ class DoubleCam(Cam):
         out.update(self._follower_margins(p))
         return out
 
-    @property
-    def profiles(self) -> tuple[np.ndarray, np.ndarray]:
-        """The two ellipses, (48, 2) each, cam frame (y, z), mm; the cam is their union."""
-        s = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+    def ellipses(self, m: int = 48) -> tuple[np.ndarray, np.ndarray]:
+        """The two ellipses, (m, 2) each, cam frame (y, z), mm; the cam is their union."""
+        s = np.linspace(0, 2 * np.pi, m, endpoint=False)
         one = np.column_stack([self.e1 + self.a1 * np.cos(s), self.b1 * np.sin(s)])
         two = np.column_stack([self.e2 + self.a2 * np.cos(s), self.b2 * np.sin(s)])
         c, sn = np.cos(self.delta), np.sin(self.delta)
         return one, two @ np.array([[c, sn], [-sn, c]])
 
-    @property
-    def profile(self) -> np.ndarray:
-        """(96, 2) both ellipses' points (their hull bounds the cam)."""
-        return np.vstack(self.profiles)
+    def outline(self, m: int = 48) -> np.ndarray:
+        """(2 m, 2) both ellipses' points (the cam is their union; their hull bounds it)."""
+        return np.vstack(self.ellipses(m))
 
     def _fit_lift(self, theta, values, mode):
         """The larger lobe covers >= 180° of the turn, so some window of consecutive frames
         lies on one ellipse: fit every window, keep the best, take the frames standing above
-        that ellipse as lobe 2 (the lift is the maximum) and fit it given the lift offset."""
+        that ellipse as lobe 2 (the lift is the maximum) and fit it given the lift offset; then
+        reassign frames to the higher lobe and refit, keeping the best (noisy data)."""
         offset = mode == "offset"
         order = np.argsort(np.mod(theta, 2 * np.pi))
         n, w = len(theta), WINDOW
         if n < 2 * w:
             return []
         rows = order[(np.arange(n)[:, None] + np.arange(w)) % n]
-        fits = [fit_support(-theta[r], values[r], offset) for r in rows]
+        fits = [fit_support(-theta[r], values[r], offset, harmonic=False) for r in rows]
         scored = sorted((f[0]["rms"], i) for i, f in enumerate(fits) if f)
         if not scored:
             return []
         one = fits[scored[0][1]][0]
-        off = one.get("offset", 0.0)
-        h1 = support(one["a"], one["b"], one["e"], theta + one["phase"]) + off
-        tol = 1e-3 * np.ptp(values) + 3 * np.sqrt(one["rms"])
-        above = values - h1 > tol
-        if above.sum() < 5:
-            return []
-        two = fit_support(-theta[above], values[above] - off, offset=False)
-        if not two:
-            return []
-        two = two[0]
-        h2 = support(two["a"], two["b"], two["e"], theta + two["phase"]) + off
-        out = {"a1": one["a"], "b1": one["b"], "e1": one["e"], "a2": two["a"], "b2": two["b"],
-               "e2": two["e"], "phase": one["phase"],
-               "delta": float(wrap(two["phase"] - one["phase"])),
-               "rms": float(np.sqrt(np.mean((np.maximum(h1, h2) - values) ** 2)))}
-        if offset:
-            out["offset"] = off
-        return [out]
+        h1 = support(one["a"], one["b"], one["e"], theta + one["phase"])
+        rest = values - h1 - one.get("offset", 0.0)
+        lobe2 = rest > 1e-3 * np.ptp(values) + 3 * one["rms"]
+        best = None
+        for _ in range(4):
+            if min(lobe2.sum(), n - lobe2.sum()) < 5:
+                break
+            one = fit_support(-theta[~lobe2], values[~lobe2], offset)
+            if not one:
+                break
+            one = one[0]
+            off = one.get("offset", 0.0)
+            two = fit_support(-theta[lobe2], values[lobe2] - off, offset=False)
+            if not two:
+                break
+            two = two[0]
+            h1 = support(one["a"], one["b"], one["e"], theta + one["phase"])
+            h2 = support(two["a"], two["b"], two["e"], theta + two["phase"])
+            rms = float(np.sqrt(np.mean((np.maximum(h1, h2) + off - values) ** 2)))
+            if best is None or rms < best["rms"]:
+                best = {"a1": one["a"], "b1": one["b"], "e1": one["e"], "a2": two["a"],
+                        "b2": two["b"], "e2": two["e"], "phase": one["phase"],
+                        "delta": float(wrap(two["phase"] - one["phase"])), "rms": rms}
+                if offset:
+                    best["offset"] = off
+            if ((h2 > h1) == lobe2).all():
+                break
+            lobe2 = h2 > h1
+        return [best] if best else []

@@ -68,59 +68,95 @@ def _profile_from(c: np.ndarray) -> list[dict]:
              "phase": float(phi)}]
 
 
-def fit_support(chi: np.ndarray, d: np.ndarray, offset: bool) -> list[dict]:
-    """Ellipse whose support in cam directions chi - phase is ``d`` (N,) (+ an unknown
-    ``offset`` when asked): exact linear least squares on d² after lifting (docs)."""
+def fit_support(chi: np.ndarray, d: np.ndarray, offset: bool,
+                harmonic: bool = True) -> list[dict]:
+    """Ellipses whose support in cam directions chi - phase is ``d`` (N,) (+ an unknown
+    ``offset`` when asked), best first, each with its model "rms": exact linear least squares
+    on d² after lifting (docs; with an offset the data are first shifted to about the cam's
+    size, for conditioning) and, robust to noise and with ``harmonic`` (the data should span
+    most of a turn), the harmonic inversion. Without an offset the
+    lifted system's own residual is also given ("lsq", mm²): smooth in the data, it is what a
+    search over the data's unknowns minimises."""
+    shift = float(d.min() - max(np.ptp(d), 10.0)) if offset else 0.0
+    ds = d - shift
     c1, s1, c2, s2 = np.cos(chi), np.sin(chi), np.cos(2 * chi), np.sin(2 * chi)
     one = np.ones_like(chi)
     if offset:
-        A = np.column_stack([d, one, d * c1, d * s1, c1, s1, c2, s2])
+        A = np.column_stack([ds, one, ds * c1, ds * s1, c1, s1, c2, s2])
     else:
-        A = np.column_stack([d * c1, d * s1, one, c2, s2])
-    sol, *_ = np.linalg.lstsq(A, d * d, rcond=None)
-    rms = float(np.sqrt(np.mean((A @ sol - d * d) ** 2)))
+        A = np.column_stack([ds * c1, ds * s1, one, c2, s2])
+    sol, *_ = np.linalg.lstsq(A, ds * ds, rcond=None)
     if offset:
         L = sol[0] / 2
-        coef = np.array([sol[2], sol[3], sol[1] + L * L, sol[6], sol[7]])
-        out = _profile_from(coef)
+        out = _profile_from(np.array([sol[2], sol[3], sol[1] + L * L, sol[6], sol[7]]))
         for o in out:
-            o["offset"] = float(L)
+            o["offset"] = float(L) + shift
+        out += _harmonic(chi, d) if harmonic else []
     else:
         out = _profile_from(sol)
-    for o in out:
-        o["rms"] = rms
-    return out
+        for o in out:
+            o["lsq"] = float(np.sqrt(np.mean((A @ sol - ds * ds) ** 2)))
+    return _scored(out, chi, d, support)
 
 
 def fit_radius(chi: np.ndarray, y: np.ndarray) -> list[dict]:
-    """Ellipse whose radius along cam directions chi - phase is ``y - offset``: the lifted ray-
-    ellipse equation is linear in 12 coefficients (docs)."""
+    """Ellipses whose radius along cam directions chi - phase is ``y - offset``, best first:
+    the lifted ray-ellipse equation is linear in 12 coefficients (docs; y shifted first, as in
+    ``fit_support``), and the harmonic inversion of the support as a noise-robust start."""
+    shift = float(y.min() - max(np.ptp(y), 10.0))
+    ys = y - shift
     c1, s1, c2, s2 = np.cos(chi), np.sin(chi), np.cos(2 * chi), np.sin(2 * chi)
     one = np.ones_like(chi)
-    yy = y * y
-    A = np.column_stack([y, one, yy * c2, yy * s2, y * c2, y * s2, c2, s2, y * c1, y * s1,
+    yy = ys * ys
+    A = np.column_stack([ys, one, yy * c2, yy * s2, ys * c2, ys * s2, c2, s2, ys * c1, ys * s1,
                          c1, s1])
     sol, *_ = np.linalg.lstsq(A, yy, rcond=None)
-    rms = float(np.sqrt(np.mean((A @ sol - yy) ** 2)))
     L = sol[0] / 2
-    q = np.hypot(sol[2], sol[3])
-    phi2 = np.arctan2(sol[3], sol[2])
     E = np.hypot(sol[8], sol[9])
     if E > 1e-9:
         phi = np.arctan2(sol[9], sol[8])
         q = sol[2] * np.cos(2 * phi) + sol[3] * np.sin(2 * phi)
     else:
-        phi = phi2 / 2
-    kappa = sol[1] + L * L
-    if not -1 < q < 1:
-        return []
-    e = E / (2 * (1 - q))
-    a2 = kappa / (1 - q) + e * e
-    b2 = a2 * (1 - q) / (1 + q)
-    if not (a2 > 0 and b2 > 0):
-        return []
-    return [{"a": float(np.sqrt(a2)), "b": float(np.sqrt(b2)), "e": float(e),
-             "phase": float(phi), "offset": float(L), "rms": rms}]
+        phi, q = np.arctan2(sol[3], sol[2]) / 2, np.hypot(sol[2], sol[3])
+    out = _harmonic(chi, y)
+    if -1 < q < 1:
+        e = E / (2 * (1 - q))
+        a2 = (sol[1] + L * L) / (1 - q) + e * e
+        b2 = a2 * (1 - q) / (1 + q)
+        if a2 > 0 and b2 > 0:
+            out.append({"a": float(np.sqrt(a2)), "b": float(np.sqrt(b2)), "e": float(e),
+                        "phase": float(phi), "offset": float(L) + shift})
+    return _scored(out, chi, y, radius)
+
+
+def _harmonic(chi: np.ndarray, y: np.ndarray) -> list[dict]:
+    """Support inversion robust to noise: sqrt(a² cos² + b² sin²) is π-periodic, so the first
+    harmonic of y is exactly e cos(chi - phase); the rest obeys (z - L)² = S + D cos 2(chi -
+    phase), linear in (L, S - L², D), with S = (a² + b²)/2, D = (a² - b²)/2."""
+    cols = [np.ones_like(chi)] + [f(k * chi) for k in (1, 2, 3, 4) for f in (np.cos, np.sin)]
+    h, *_ = np.linalg.lstsq(np.column_stack(cols), y, rcond=None)
+    e = float(np.hypot(h[1], h[2]))
+    phi = np.arctan2(h[2], h[1]) if e > 1e-3 * max(np.ptp(y), 1.0) else np.arctan2(h[4], h[3]) / 2
+    z = y - e * np.cos(chi - phi)
+    c2 = np.cos(2 * (chi - phi))
+    (L, K, D), *_ = np.linalg.lstsq(np.column_stack([2 * z, np.ones_like(z), c2]), z * z,
+                                    rcond=None)
+    S = K + L * L
+    if not S > abs(D):  # a near-round cam leaves L and S apart undetermined: pick a size
+        S = max(np.ptp(z), 10.0) ** 2
+        L = float(z.mean() - np.sqrt(S))
+        D = float(np.clip(np.linalg.lstsq(c2[:, None], (z - L) ** 2 - S, rcond=None)[0][0],
+                          -0.9 * S, 0.9 * S))
+    return [{"a": float(np.sqrt(S + D)), "b": float(np.sqrt(S - D)), "e": e,
+             "phase": float(phi), "offset": float(L)}]
+
+
+def _scored(cands: list[dict], chi, values, model) -> list[dict]:
+    """Candidates with the RMS of their own model against ``values``, best first."""
+    for c in cands:
+        fit = model(c["a"], c["b"], c["e"], chi - c["phase"]) + c.get("offset", 0.0)
+        c["rms"] = float(np.sqrt(np.mean((fit - values) ** 2)))
+    return sorted((c for c in cands if np.isfinite(c["rms"])), key=lambda c: c["rms"])
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -203,9 +239,8 @@ class EllipseCam(Cam):
         cosang = (ny * np.cos(psi) + nz * np.sin(psi)) / np.hypot(ny, nz)
         return np.degrees(np.arccos(np.clip(cosang, -1, 1)))
 
-    @property
-    def profile(self) -> np.ndarray:
-        s = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+    def outline(self, m: int = 48) -> np.ndarray:
+        s = np.linspace(0, 2 * np.pi, m, endpoint=False)
         pts = np.column_stack([self.e + self.a * np.cos(s), self.b * np.sin(s)])
         if self.follower == "translating_roller":
             n = np.column_stack([self.b * np.cos(s), self.a * np.sin(s)])

@@ -1,10 +1,11 @@
 """Per-part fitting (paper Eq. 3) and the best-of over Table 1's compatible part types.
 
 ``fit_part`` starts from closed-form guesses (primitive fit + the part's own inversion, see each
-part's ``guesses``) and minimises the mean squared handle error with nlopt (LD_SLSQP, bounds,
-feasibility margins as inequality constraints, gradients by one batched central-difference
-stencil per call), keeping one or more parameters ``fixed`` when asked (paper 5.5 constrained
-sampling).
+part's ``guesses``) and minimises the mean squared handle error with nlopt under the bounds
+(LD_SLSQP, gradients by one batched central-difference stencil per call); if that leaves the
+feasible set it re-settles the values the motion leaves free and, if still needed, runs again
+with the feasibility margins as constraints (LD_SLSQP, then LN_COBYLA). One or more parameters
+can be kept ``fixed`` (paper 5.5 constrained sampling).
 """
 
 from __future__ import annotations
@@ -65,7 +66,8 @@ def candidates_for(category: str, extended: bool = False) -> tuple[tuple[str, st
 
 
 class _Problem:
-    """Mean squared handle error (+ nothing else) over the free parameters, scaled to [0, 1]."""
+    """Mean squared handle error and feasibility margins over the free parameters, scaled to
+    [0, 1] by their bounds."""
 
     def __init__(self, part: Part, free: list[int], target, theta, lo, hi):
         self.part, self.free, self.target, self.theta = part, free, target, theta
@@ -120,42 +122,57 @@ def _clip_part(part: Part, lo, hi) -> Part:
     return part.with_vector(np.clip(v, lo, hi))
 
 
-def _optimize(prob: _Problem, u0, constrained: bool, tol, max_evals, seed):
-    """One nlopt LD_SLSQP run from ``u0``; feasibility margins as constraints if asked."""
+def _optimize(prob: _Problem, u0, mode: str, tol, max_evals, seed):
+    """One nlopt run from ``u0``. ``mode`` "free": LD_SLSQP on the error alone; "slsqp": with
+    the feasibility margins as constraints (stencil gradients); "cobyla": the same derivative-
+    free, for margins that jump where a part's geometry changes branch."""
     nlopt.srand(seed)
-    opt = nlopt.opt(nlopt.LD_SLSQP, len(u0))
+    algorithm = nlopt.LN_COBYLA if mode == "cobyla" else nlopt.LD_SLSQP
+    opt = nlopt.opt(algorithm, len(u0))
+    if mode != "free":
+        n_con = prob.margins(u0[None]).shape[1]
+        opt.add_inequality_mconstraint(prob.constraints, np.full(n_con, 1e-6))
+    if mode == "cobyla":
+        opt.set_initial_step(0.02)
     opt.set_lower_bounds(np.zeros(len(u0)))
     opt.set_upper_bounds(np.ones(len(u0)))
     opt.set_min_objective(prob.objective)
-    if constrained:
-        n_con = prob.margins(u0[None]).shape[1]
-        opt.add_inequality_mconstraint(prob.constraints, np.full(n_con, 1e-6))
     opt.set_stopval(tol * tol)
-    opt.set_ftol_abs(1e-16)
+    opt.set_ftol_rel(1e-9)  # noisy targets never reach tol: stop when progress stalls
     opt.set_xtol_rel(1e-12)
     opt.set_maxeval(max_evals)
     prob.best = (np.inf, None)
     try:
         u = opt.optimize(u0)
         stop = STOPS.get(opt.last_optimize_result(), "stopped")
-    except (nlopt.RoundoffLimited, nlopt.ForcedStop, RuntimeError) as exc:
-        u, stop = (prob.best[1] if prob.best[1] is not None else u0), f"nlopt: {exc or 'roundoff'}"
+    except (nlopt.RoundoffLimited, nlopt.ForcedStop, nlopt.runtime_error, RuntimeError) as exc:
+        u = prob.best[1] if prob.best[1] is not None and mode == "free" else u0
+        stop = f"nlopt {type(exc).__name__}"
     return np.asarray(u), stop
 
 
-def _local(part: Part, free: list[int], target, theta, lo, hi, tol, max_evals, seed):
-    """Refine ``part``: an unconstrained pass, then a constrained one if that left the
-    feasible set (the margins are the costly part of an evaluation)."""
+def _feasible(prob: _Problem, u) -> bool:
+    return bool((prob.margins(u[None]) >= -1e-6).all())
+
+
+def _local(part: Part, free: list[int], target, theta, lo, hi, box, fixed, tol, max_evals,
+           seed):
+    """Refine ``part``: an unconstrained pass, the free values re-settled (``Part.settle``),
+    then, only while still infeasible, a constrained SLSQP pass and a COBYLA one."""
     prob = _Problem(part, free, target, theta, lo, hi)
     u0 = np.clip((part.vector()[free] - prob.lo) / prob.span, 0, 1)
     f0 = prob.mse(u0[None])[0]
     if f0 <= tol * tol or not free:
         return part, f0, prob.evals, "tolerance reached at start"
-    u, stop = _optimize(prob, u0, False, tol, max_evals, seed)
-    if (prob.margins(u[None]) < -1e-6).any():
-        start = u0 if (prob.margins(u0[None]) >= -1e-6).all() else u
-        u, stop = _optimize(prob, start, True, tol, max_evals, seed)
-        stop = f"constrained, {stop}"
+    u, stop = _optimize(prob, u0, "free", tol, max_evals, seed)
+    settled = part.with_vector(prob.full(u[None])[0]).settle(box, keep=fixed)
+    u = np.clip((settled.vector()[free] - prob.lo) / prob.span, 0, 1)
+    for mode in ("slsqp", "cobyla"):
+        if _feasible(prob, u):
+            break
+        start = u0 if _feasible(prob, u0) else u
+        u, stop = _optimize(prob, start, mode, tol, max_evals, seed)
+        stop = f"{mode}, {stop}"
     return part.with_vector(prob.full(u[None])[0]), prob.mse(u[None])[0], prob.evals, stop
 
 
@@ -174,7 +191,7 @@ def fit_part(part_type: str, follower: str, target, theta, box_size, rng: np.ran
         init: start from this part instead of the closed-form guesses.
         tol: stop when the handle RMS error is below this, mm.
         starts: how many of the best guesses to refine.
-        max_evals: optimiser iterations per start.
+        max_evals: nlopt evaluations (each one batched stencil) per optimiser run.
     """
     cls = PARTS.get(part_type)
     if cls is None:
@@ -184,6 +201,10 @@ def fit_part(part_type: str, follower: str, target, theta, box_size, rng: np.ran
     target = np.asarray(target, float)
     theta = np.asarray(theta, float)
     fixed = dict(fixed or {})
+    fields = {f.name for f in dataclasses.fields(cls)}
+    if set(fixed) - fields:
+        raise ValueError(f"{part_type}: cannot fix {sorted(set(fixed) - fields)}; its fields are "
+                         f"{sorted(fields)}")
     guesses = [init] if init is not None else cls.guesses(follower, target, theta, box_size)
     if not guesses:
         guesses = [cls(follower=follower)]
@@ -198,8 +219,11 @@ def fit_part(part_type: str, follower: str, target, theta, box_size, rng: np.ran
     order = np.argsort(np.where(np.isfinite(err), err, np.inf))
     best, evals = None, len(clipped)
     for i in order[:starts]:
+        if best is not None and not best[0][0] and err[i] > 4 * best[2]:
+            break  # a feasible fit already beats this start by far
         seed = int(rng.integers(2**31 - 1))
-        part, f, n, stop = _local(clipped[i], free, target, theta, lo, hi, tol, max_evals, seed)
+        part, f, n, stop = _local(clipped[i], free, target, theta, lo, hi, box_size, fixed, tol,
+                                  max_evals, seed)
         evals += n
         key = (bool(part.violations()), f)
         if best is None or key < best[0]:

@@ -121,10 +121,14 @@ class Cam(Part):
         """(B, N) angle of a flat lever through the pivot tangent to the cam (convex cams)."""
         raise NotImplementedError
 
+    def outline(self, m: int) -> np.ndarray:
+        """(m, 2) the printed profile sampled at m points, (y, z) in the cam's frame, mm."""
+        raise NotImplementedError
+
     @property
     def profile(self) -> np.ndarray:
         """(M, 2) closed profile polyline (y, z) in the cam's own frame (psi = 0), mm."""
-        raise NotImplementedError
+        return self.outline()
 
     # --- kinematics -----------------------------------------------------------------------
     @property
@@ -233,6 +237,35 @@ class Cam(Part):
         return tuple(self.spin_module * z / 2 for z in self.spin_teeth)
 
     @property
+    def push_rod_length(self) -> float | None:
+        """Roller centre to ball centre of a rocker's push rod, mm (None without one)."""
+        if not (self.PUSHROD and self.follower.startswith("rocker")):
+            return None
+        return float(self.pivot_y - self._lift_mid(self.batch())[0, 0])
+
+    def contact(self, theta) -> np.ndarray:
+        """(N, 3) where the cam touches its follower (a push rod's roller for push-rod rockers),
+        local frame, from the printed profile sampled every 0.1°: the highest point along a flat
+        face's normal, or the profile point nearest the roller centre."""
+        theta = np.asarray(theta, float)
+        psi = theta + self.phase
+        pts = self.outline(3600)
+        c, s = np.cos(psi)[:, None], np.sin(psi)[:, None]
+        y, z = pts[:, 0] * c - pts[:, 1] * s, pts[:, 0] * s + pts[:, 1] * c
+        if self.follower == "translating_roller" or self.PUSHROD:
+            score = -(y - self._lift(self.batch(), psi[None])[0][:, None]) ** 2 - z * z
+        elif self.follower == "rocker_x":
+            a = self._rocker_angle(self.batch(), psi[None])[0]
+            up = np.column_stack([-np.sin(a), np.cos(a)])
+            up *= np.where(up[:, :1] >= 0, 1.0, -1.0)
+            score = y * up[:, :1] + z * up[:, 1:]
+        else:
+            score = y
+        i = score.argmax(1)
+        rows = np.arange(len(theta))
+        return np.column_stack([np.zeros(len(theta)), y[rows, i], z[rows, i]])
+
+    @property
     def lift_range(self) -> tuple[float, float]:
         """(min, max) of the follower's contact height over a turn, mm."""
         lift = self._lift(self.batch(), GRID[None])[0]
@@ -312,14 +345,18 @@ class Cam(Part):
         lift - lift_mid. Best first."""
         raise NotImplementedError
 
+    def _lift_or_default(self, theta, values, mode: str) -> list[dict]:
+        """``_fit_lift``, or when the inversion fails this cam's default profile with the
+        offset that best matches (so the follower's own values are still fitted)."""
+        found = self._fit_lift(theta, values, mode)
+        if found or mode != "offset":
+            return found or [{}]
+        lift = self._lift(self.batch(), (theta + self.phase)[None])[0]
+        return [{"offset": float(np.mean(values - lift))}]
+
     def _fit_tangent(self, theta, lever, pivot) -> list[dict]:
         """Profile parameters whose tangent from ``pivot`` (y, z) has angle ``lever`` (N,)."""
         raise NotImplementedError
-
-    def _most_feasible(self, V: np.ndarray) -> Cam:
-        """The row of ``V`` (B, P) with the widest smallest margin, as a part."""
-        m = np.column_stack(list(self._margins(self.batch(V)).values()))
-        return self.with_vector(V[int(np.argmax(np.nan_to_num(m, nan=-1e9).min(1)))])
 
     @classmethod
     def guesses(cls, follower, target, theta, box_size):
@@ -328,7 +365,7 @@ class Cam(Part):
         out = []
         x, y, z = target.T
         if follower in ("translating_flat", "translating_roller"):
-            for prof in proto._fit_lift(theta, y, "offset"):
+            for prof in proto._lift_or_default(theta, y, "offset"):
                 off = prof.pop("offset")
                 out.append(proto._build(prof, box, rod=off, ox=x.mean(), oz=z.mean()))
         elif follower == "helical":
@@ -341,36 +378,34 @@ class Cam(Part):
 
     def _build(self, prof: dict, box: np.ndarray, **follower) -> Cam:
         """A part from fitted profile and follower values, free values settled."""
-        values = {**prof, **follower}
-        values.pop("rms", None)
+        values = {k: v for k, v in {**prof, **follower}.items() if k not in ("rms", "lsq")}
         values["phase"] = float(wrap(values.get("phase", 0.0)))
         part = type(self)(follower=self.follower, **{k: (float(v) if k in self.names() else v)
                                                      for k, v in values.items()})
-        return part._settle(box, follower.get("rod"))
+        return part.settle(box)
 
-    def _settle(self, box, rod: float | None = None) -> Cam:
-        """Choose the values the motion leaves free (here the roller radius of a roller that
-        rides the pitch curve) for the widest feasibility margin."""
-        if "roller" not in self.names():
-            return self
-        spec = next(s for s in self._specs(box) if s.name == "roller")
-        V = np.repeat(self.vector()[None], 13, 0)
-        V[:, self.names().index("roller")] = np.linspace(spec.lo, spec.hi, 13)
-        return self._most_feasible(V)
+    def _free_grid(self, box, keep):
+        """A roller riding the pitch curve and the helical bevel's module leave the motion
+        unchanged."""
+        names, specs = self.names(), {s.name: s for s in self._specs(box)}
+        return self._grid({n: np.linspace(specs[n].lo, specs[n].hi, 7)
+                           for n in ("roller", "spin_module") if n in names and n not in keep})
 
     def _guess_helical(self, target, theta, box) -> list[Cam]:
         centre, radius = prim.fit_circle(target, np.array([0.0, 1, 0]))
         ang = prim.angles_about(target, centre, np.array([0.0, 0, 1]), np.array([1.0, 0, 0]))
-        rate, off = prim.linear_rate(theta, ang)
+        rate, _ = prim.linear_rate(theta, ang)
         out = []
-        for prof in self._fit_lift(theta, target[:, 1], "offset"):
+        for prof in self._lift_or_default(theta, target[:, 1], "offset"):
             rod = prof.pop("offset")
-            part = self._build(prof, box, rod=rod, spin_radius=radius, spin_phase=off)
+            part = self._build(prof, box, rod=rod)
             need = part._r_max(part.batch())[0] + FAB.clearance + 0.5  # over the cam, mm
-            teeth, side = spin_teeth_for(rate, int(np.ceil(2 * need / 3.0 + 5)))
-            m = float(np.clip(2 * need / (teeth[0] - 5), FAB.min_module, 3.0))
-            out.append(self._build(prof, box, rod=rod, spin_radius=radius, spin_phase=off,
-                                   spin_teeth=teeth, spin_side=side, spin_module=m))
+            for ratio in prim.simple_ratios(rate):
+                teeth, side = spin_teeth_for(ratio, int(np.ceil(2 * need / 3.0 + 5)))
+                m = float(np.clip(2 * need / (teeth[0] - 5), FAB.min_module, 3.0))
+                phase = float(np.angle(np.exp(1j * (ang - float(ratio) * theta)).mean()))
+                out.append(self._build(prof, box, rod=rod, spin_radius=radius, spin_phase=phase,
+                                       spin_teeth=teeth, spin_side=side, spin_module=m))
         return out
 
     def _guess_rocker(self, target, theta, box, normal) -> list[Cam]:
@@ -398,7 +433,7 @@ class Cam(Part):
             mid = float(ang.mean())
             lam = _mean_zero_elevation(w, s * (ang - mid))
             heights = _push_height(w, lam + s * (ang - mid))
-            for prof in self._fit_lift(theta, heights, "centred"):
+            for prof in self._lift_or_default(theta, heights, "centred"):
                 out.append(self._build(prof, box, arm=arm, arm_angle=mid - s * (lam - c), **piv))
             return out
         for prof, gamma in self._gamma_search(lambda g: self._fit_lift(
@@ -407,10 +442,10 @@ class Cam(Part):
         return out
 
     def _gamma_search(self, fit) -> list[tuple[dict, float]]:
-        """The handle's angle on the lever: ``fit(gamma)`` -> candidates with "rms"."""
+        """The handle's angle on the lever: ``fit(gamma)`` -> candidates with "lsq" or "rms"."""
         def score(g):
             cands = fit(g)
-            return cands[0]["rms"] if cands else np.inf
+            return cands[0].get("lsq", cands[0]["rms"]) if cands else np.inf
 
         return [(prof, g) for g in prim.search_angle(score) for prof in fit(g)]
 
@@ -418,13 +453,11 @@ class Cam(Part):
 SPIN_TEETH = tuple((a, b) for a in range(18, 61, 6) for b in range(18, 61, 6))
 
 
-def spin_teeth_for(rate: float, min_drive: int = 18) -> tuple[tuple[int, int], int]:
-    """Teeth (z1, z2) >= 18, z1 >= ``min_drive``, and side giving rod turns ``rate`` per axis
-    turn, exactly when rate is a ratio of small integers (rate = -side * z1 / z2)."""
-    side = -1 if rate >= 0 else 1
-    fr = Fraction(abs(rate)).limit_denominator(60)
-    if fr == 0:
-        fr = Fraction(1)
+def spin_teeth_for(ratio: Fraction, min_drive: int = 18) -> tuple[tuple[int, int], int]:
+    """Teeth (z1, z2) >= 18, z1 >= ``min_drive``, and side giving the rod ``ratio`` turns per
+    axis turn exactly (ratio = -side * z1 / z2)."""
+    side = -1 if ratio >= 0 else 1
+    fr = abs(Fraction(ratio)) or Fraction(1)
     j = int(np.ceil(max(FAB.min_teeth / fr.numerator, FAB.min_teeth / fr.denominator,
                         min_drive / fr.numerator)))
     return (fr.numerator * j, fr.denominator * j), side

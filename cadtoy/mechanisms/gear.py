@@ -21,7 +21,7 @@ import numpy as np
 
 from cadtoy.mechanisms import primitives as prim
 from cadtoy.mechanisms import proxies as px
-from cadtoy.mechanisms.base import FAB, ParamSpec, Part, check_choice, undercut_free, wrap
+from cadtoy.mechanisms.base import FAB, ParamSpec, Part, check_choice, undercut_free
 
 BEVELS = tuple((a, b) for a in (18, 24, 30, 36, 42) for b in (18, 24, 30, 36))
 SPURS = ((),) + tuple((a, b) for a in (18, 24, 30, 36) for b in (18, 24, 30, 36))
@@ -170,22 +170,29 @@ class Gear(Part):
     def guesses(cls, follower, target, theta, box_size):
         centre, radius = prim.fit_circle(target, np.array([0.0, 1, 0]))
         ang = prim.angles_about(target, centre, np.array([0.0, 0, 1]), np.array([1.0, 0, 0]))
-        rate, off = prim.linear_rate(theta, ang)
+        rate, _ = prim.linear_rate(theta, ang)
         dist = float(np.hypot(centre[0], centre[2]))
-        design = teeth_for(Fraction(rate).limit_denominator(1000), dist)
-        bevel, side, spur, module = design
-        return [cls(bevel=bevel, side=side, spur=spur, module=module,
-                    heading=float(np.arctan2(centre[2], centre[0])), radius=radius,
-                    phase=float(wrap(off)), height=float(centre[1]))]
+        out = []
+        for ratio in prim.simple_ratios(rate):
+            bevel, side, spur, module = teeth_for(ratio, dist, float(centre[1]))
+            phase = float(np.angle(np.exp(1j * (ang - float(ratio) * theta)).mean()))
+            out.append(cls(bevel=bevel, side=side, spur=spur, module=module,
+                           heading=float(np.arctan2(centre[2], centre[0])), radius=radius,
+                           phase=phase, height=float(centre[1])))
+        return out
 
 
-def teeth_for(rate: Fraction, dist: float):
+def teeth_for(rate: Fraction, dist: float, height: float = np.inf):
     """(bevel, side, spur, module) realising turntable turns ``rate`` per axis turn exactly,
-    with the output shaft ``dist`` mm from the bevel shaft (no spur chain when dist < 0.5 mm);
-    the module is continuous in [1.5, 3] and sets the spur centre distance."""
+    with the output shaft ``dist`` mm from the bevel shaft (no spur chain when dist < 0.5 mm)
+    and the gears below a turntable at ``height``; the module is continuous in [1.5, 3] and sets
+    the spur centre distance. Prefers equal spur gears and a small bevel pair."""
     q = abs(rate) if rate != 0 else Fraction(1)
+    room = height - 2 * FAB.plate - FAB.clearance  # for the bevel pair's top (and spur plate)
     if dist < 0.5:
-        return _pair(q), (-1 if rate >= 0 else 1), (), 2.0
+        bevel = _pair(q)
+        m = float(np.clip(room / (bevel[0] / 2 + 1), FAB.min_module, 2.0))
+        return bevel, (-1 if rate >= 0 else 1), (), m
     s = np.arange(FAB.min_teeth, MAX_TEETH + 1)
     s0, s1 = (a.ravel() for a in np.meshgrid(s, s, indexing="ij"))
     module = 2 * dist / (s0 + s1)
@@ -193,11 +200,13 @@ def teeth_for(rate: Fraction, dist: float):
     g = np.gcd(num, den)
     num, den = num // g, den // g
     j = np.ceil(FAB.min_teeth / np.minimum(num, den))
+    top = module * (j * num / 2 + 1) + FAB.plate
     ok = ((module >= FAB.min_module) & (module <= 3.0) & (j * np.maximum(num, den) <= MAX_TEETH))
     if not ok.any():
         m = float(np.clip(2 * dist / 36, FAB.min_module, 3.0))
         return _pair(q), (1 if rate >= 0 else -1), (18, 18), m
-    cost = np.abs(s0 - s1) + 0.01 * (s0 + s1) + 0.01 * j * (num + den)
+    cost = (np.abs(s0 - s1) + 0.01 * (s0 + s1) + 0.01 * j * (num + den)
+            + 1e3 * (top > room))
     i = int(np.argmin(np.where(ok, cost, np.inf)))
     bevel = (int(j[i] * num[i]), int(j[i] * den[i]))
     return bevel, (1 if rate >= 0 else -1), (int(s0[i]), int(s1[i])), float(module[i])

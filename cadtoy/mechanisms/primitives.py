@@ -1,9 +1,12 @@
-"""Closed-form primitive fits that initialise part fitting: line, plane circle (and arc), rate.
+"""Closed-form primitive fits that initialise part fitting: line, plane circle (and arc), rate,
+simple ratios, angle search.
 
 All exact for noise-free data; arrays are (N, 3) points unless noted.
 """
 
 from __future__ import annotations
+
+from fractions import Fraction
 
 import numpy as np
 
@@ -62,15 +65,6 @@ def lstsq(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, float]:
     return x, float(np.sqrt(np.mean((A @ x - b) ** 2)))
 
 
-def batched_lstsq(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Solve G stacked problems ``A[g] x = b[g]`` (A (G, N, K), b (G, N)) by normal equations:
-    (solutions (G, K), residual sum of squares (G,))."""
-    AtA = np.einsum("gnk,gnl->gkl", A, A) + 1e-12 * np.eye(A.shape[2])
-    x = np.linalg.solve(AtA, np.einsum("gnk,gn->gk", A, b)[..., None])[..., 0]
-    r = np.einsum("gnk,gk->gn", A, x) - b
-    return x, (r * r).sum(1)
-
-
 def search_angle(score, grid: int = 48, keep: int = 2, iters: int = 25) -> list[float]:
     """Minimise ``score(angle)`` over a full turn: a ``grid`` scan, then golden-section
     refinement of the ``keep`` best cells. Returns the refined angles, best first."""
@@ -89,3 +83,18 @@ def search_angle(score, grid: int = 48, keep: int = 2, iters: int = 25) -> list[
                 lo = m1
         out.append(((lo + hi) / 2, score((lo + hi) / 2)))
     return [a for a, _ in sorted(out, key=lambda t: t[1])]
+
+
+def simple_ratios(rate: float, tol: float = 5e-3, max_den: int = 60,
+                  count: int = 3) -> list[Fraction]:
+    """The nearest fraction with denominator <= ``max_den`` to a measured turn rate, then up to
+    ``count`` others within ``tol`` (relative, at least absolute), smallest denominators first.
+    Turn rates are ratios of small integers: the simple ones keep noise from inventing huge
+    tooth counts, the nearest one keeps an exact rate exact."""
+    near = {}
+    for q in range(1, max_den + 1):
+        f = Fraction(round(rate * q), q)
+        near.setdefault(f, abs(float(f) - rate))
+    best = min(near, key=near.get)
+    close = [f for f, err in near.items() if err <= tol * max(1.0, abs(rate)) and f != best]
+    return [best] + close[:count]

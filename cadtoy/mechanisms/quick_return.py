@@ -97,6 +97,19 @@ class QuickReturn(Part):
             out["guide"] = (np.abs(p["guide"] - p["d"]) - p["r"] - FAB.hub - FAB.clearance)[:, 0]
         return out
 
+    def _free_grid(self, box, keep):
+        """Only d / r shapes a slider's motion: scale r and d together (ext making up for the
+        pivot moving along a)."""
+        if self.follower != "slider_z" or keep & {"r", "d", "ext"}:
+            return None
+        spec = next(s for s in self._specs(box) if s.name == "r")
+        V = self._grid({"r": np.linspace(spec.lo, spec.hi, 16)})
+        names = self.names()
+        k = V[:, names.index("r")] / self.r
+        V[:, names.index("d")] = k * self.d
+        V[:, names.index("ext")] = self.ext + (k - 1) * self.d
+        return V
+
     @property
     def swing(self) -> float:
         """Half the lever's swing, asin(r / d), rad."""
@@ -200,7 +213,8 @@ def _guess_slider(target, theta, box) -> list[QuickReturn]:
         r = float(np.clip(box[1] / 6, FAB.hub + 3, 0.3 * min(box[1:])))
         d = rho * r
         phase = float(wrap(np.arctan2(sf, cf) + b + np.pi))
-        out.append(QuickReturn(follower="slider_z", r=r, d=float(d), pivot=b, phase=phase,
-                               ox=float(target[:, 0].mean()), guide=float(guide),
-                               ext=float(along + d - guide), lat=float(lat)))
+        part = QuickReturn(follower="slider_z", r=r, d=float(d), pivot=b, phase=phase,
+                           ox=float(target[:, 0].mean()), guide=float(guide),
+                           ext=float(along + d - guide), lat=float(lat))
+        out.append(part.settle(box))
     return out

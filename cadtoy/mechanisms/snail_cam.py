@@ -111,9 +111,8 @@ class SnailCam(Cam):
         r = self.r0 + self.h * sawtooth(self.k, -self.lobes * a)
         return np.column_stack([r * np.cos(a), r * np.sin(a)])
 
-    @property
-    def profile(self) -> np.ndarray:
-        a = np.linspace(0, 2 * np.pi, 64 * self.lobes, endpoint=False)
+    def outline(self, m: int | None = None) -> np.ndarray:
+        a = np.linspace(0, 2 * np.pi, m or 64 * self.lobes, endpoint=False)
         G, G1, _ = sawtooth_derivs(self.k, -self.lobes * a)
         r, dr = self.r0 + self.h * G, -self.h * self.lobes * G1
         er = np.column_stack([np.cos(a), np.sin(a)])
@@ -142,23 +141,23 @@ class SnailCam(Cam):
                 continue
             d = {"h": float(h), "k": float(k), "phase": float(phi), "lobes": n,
                  "rms": float(np.sqrt(res))}
-            if mode == "offset":
-                d["offset"] = float(off)  # = rod + r0; _settle splits it
+            if mode == "offset":  # off = rod + r0: keep this cam's r0 for now (settle moves it)
+                d["offset"], d["r0"] = float(off) - self.r0, self.r0
             out.append(d)
         return sorted(out, key=lambda d: d["rms"])
 
-    def _settle(self, box, rod: float | None = None) -> SnailCam:
-        """The base radius and roller leave the motion unchanged (with the rod compensating
-        r0; ``rod`` is then the fitted rod + r0): pick the most feasible pair."""
+    def _free_grid(self, box, keep):
+        """The base radius (with the rod making up for it on a translating roller) and the
+        roller leave the motion unchanged."""
         names, specs = self.names(), {s.name: s for s in self._specs(box)}
-        r0, roller = (a.ravel() for a in np.meshgrid(
-            np.linspace(specs["r0"].lo, specs["r0"].hi, 24),
-            np.linspace(specs["roller"].lo, specs["roller"].hi, 7), indexing="ij"))
-        V = np.repeat(self.vector()[None], len(r0), 0)
-        V[:, names.index("r0")], V[:, names.index("roller")] = r0, roller
-        if rod is not None:
-            V[:, names.index("rod")] = rod - r0
-        return self._most_feasible(V)
+        axes = {n: np.linspace(specs[n].lo, specs[n].hi, count)
+                for n, count in (("r0", 24), ("roller", 7)) if n not in keep}
+        if "rod" in names and "rod" in keep:
+            axes.pop("r0", None)
+        V = self._grid(axes)
+        if V is not None and "rod" in names and "r0" in axes:
+            V[:, names.index("rod")] = self.rod + self.r0 - V[:, names.index("r0")]
+        return V
 
 def _linear_part(G, values, mode):
     """Least-squares h (and offset) of values = h G + offset (mode "offset") or h (G - 1/2)
