@@ -15,6 +15,7 @@ from cadtoy.mechanisms.fitting import FitResult, candidates_for, fit_part
 from cadtoy.spec.model import Handle, Toy
 from cadtoy.synthesis.design import AxisState, Design, PlacedPart
 
+MOUNT_SHIFTS = (0.0, -0.1, 0.1, -0.2, 0.2)  # of the box length, tried in this order
 SLOT_DRIVES = {"linear_y": np.array([0.0, 1.0, 0.0]), "linear_z": np.array([0.0, 0.0, 1.0])}
 
 
@@ -75,20 +76,29 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
                rng: np.random.Generator) -> tuple[str, np.ndarray, float, FitResult] | None:
     """The best feasible (category, target, mount x, fit) over the handle's candidate parts."""
     theta = axis.angles(toy.times)
+    good = 1e-3 * toy.box.diagonal
     best = None
     for category, target in options:
-        s = float(target[:, 0].mean())
-        local = target - np.array([s, axis.y, axis.z])
+        centre = float(target[:, 0].mean())
         for part_type, follower in candidates_for(category):
             if part_type not in toy.options.parts:
                 continue
-            try:
-                fit = fit_part(part_type, follower, local, theta, toy.box.size, rng)
-            except ValueError:
-                continue
-            key = (not fit.feasible, fit.rms_mm)
-            if best is None or key < best[0]:
-                best = (key, (category, target, s, fit))
+            # mount under the handle first; a part whose output sits off its mount (a gear
+            # system's turntable beside its bevel pair) also tries mounts along the axis
+            for shift in MOUNT_SHIFTS:
+                s = centre + shift * toy.box.size[0]
+                if not axis.x_lo <= s <= axis.x_hi:
+                    continue
+                local = target - np.array([s, axis.y, axis.z])
+                try:
+                    fit = fit_part(part_type, follower, local, theta, toy.box.size, rng)
+                except ValueError:
+                    continue
+                key = (not fit.feasible, fit.rms_mm)
+                if best is None or key < best[0]:
+                    best = (key, (category, target, s, fit))
+                if fit.feasible and fit.rms_mm <= good:
+                    break
     return None if best is None else best[1]
 
 
