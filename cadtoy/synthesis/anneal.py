@@ -79,20 +79,19 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
     evaluations, accepted = 1, 0
     history = np.full(iterations, np.inf)
     T = T0
-    i = 0
-    while i < iterations:
+    for i in range(iterations):
         if i and i % STAGE == 0:
             T *= COOLING
             proposals.adapt()
         kind = rng.choice(3, p=MOVE_ODDS)
-        design = None
         if kind == 0:
             driving = [p for p in cur.design.parts if p.drives is not None]
             p = driving[int(rng.integers(len(driving)))]
             new_part = proposals.shape(cur.design, p)
             design = None if new_part is None else cur.design.with_part(new_part)
         elif kind == 1:
-            design = proposals.layout(cur.design)
+            design = proposals.layout(cur.design, {n: b.swept[:, 0]
+                                                   for n, b in cur.world.bodies.items()})
         elif rng.random() < 0.5:
             design = _type_change(proposals, cur.design, rng)
         else:
@@ -111,9 +110,8 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
         elif not best.feasible and cur.violation < best.violation:
             best = cur
         history[i] = best.terms.total if best.feasible else np.inf
-        i += 1
         if progress is not None:
-            progress.show(i, T, best.terms.total)
+            progress.show(i + 1, T, best.terms.total)
     stop = "iterations done" if best.feasible else "no feasible state found"
     return AnnealResult(best, iterations, evaluations, accepted, history, stop)
 

@@ -16,7 +16,7 @@ from cadtoy.synthesis.initialize import part_target
 
 ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
 LENGTH_STEP = 1.0 / 20.0  # δ_s for lengths, of the box diagonal
-TYPE_CHANGE_EVALS = 60  # optimiser iterations fitting the new part of a type change
+TYPE_CHANGE_EVALS = 15  # optimiser iterations fitting the new part of a type change
 REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
 
 
@@ -161,8 +161,9 @@ class Proposals:
         self.history.clear()
 
     # --- layout ---------------------------------------------------------------------------
-    def layout(self, design: Design) -> Design | None:
-        """Slide one axis in yz, or one part along its axis (equal odds)."""
+    def layout(self, design: Design, extents: dict[str, np.ndarray]) -> Design | None:
+        """Slide one axis in yz, or one part along its axis (equal odds); ``extents`` gives each
+        part's current (lo, hi) x extent, world, mm."""
         step = LENGTH_STEP * self.diag
         lo, hi = self.toy.box.min, self.toy.box.max
         if self.rng.random() < 0.5:
@@ -177,8 +178,8 @@ class Proposals:
         p = design.parts[int(self.rng.integers(len(design.parts)))]
         a = design.axis(p.axis)
         ds = float(self.rng.normal(0.0, step))
-        ext = p.part.x_extent()
-        if not (a.x_lo <= p.s + ds + ext[0] and p.s + ds + ext[1] <= a.x_hi):
+        lo, hi = extents[p.name] + ds
+        if not (a.x_lo <= lo and hi <= a.x_hi):
             return None
         group = {p.name, p.shares} | {q.name for q in design.parts if q.shares == p.name}
         for q in design.parts:
