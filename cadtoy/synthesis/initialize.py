@@ -15,6 +15,7 @@ from cadtoy.mechanisms.fitting import FitResult, candidates_for, fit_part
 from cadtoy.spec.model import Handle, Toy
 from cadtoy.synthesis.design import AxisState, Design, PlacedPart
 
+BELT_END = 6.0  # mm from the end of the shared stretch of two axes to the belt's plane
 MOUNT_SHIFTS = (0.0, -0.1, 0.1, -0.2, 0.2)  # of the box length, tried in this order
 SLOT_DRIVES = {"linear_y": np.array([0.0, 1.0, 0.0]), "linear_z": np.array([0.0, 0.0, 1.0])}
 
@@ -167,23 +168,55 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
         warnings.append(f"{redo}: one part cannot make its motion, so it is decomposed into its "
                         "parent's motion and its own relative to the parent")
         toy = decompose(toy, redo).toy
-    design = Design(axes, tuple(parts) + transmission)
+    design = place_belts(Design(axes, tuple(parts) + transmission))
     warnings += belt_warnings
     return Initial(toy, analysis, design, targets, cats, fits, tuple(warnings))
 
 
+def place_belts(design: Design) -> Design:
+    """Slide each belt-pulley along the stretch its two axes share to where it keeps farthest
+    (in x) from the other parts on those axes: the start the annealer would otherwise have to
+    untangle."""
+    for belt in [p for p in design.parts if p.to_axis is not None]:
+        a, b = design.axis(belt.axis), design.axis(belt.to_axis)
+        lo, hi = max(a.x_lo, b.x_lo) + BELT_END, min(a.x_hi, b.x_hi) - BELT_END
+        others = [p for p in design.parts if p is not belt
+                  and {p.axis, p.to_axis} & {belt.axis, belt.to_axis}]
+        spans = np.array([np.array(p.part.x_extent()) + p.s for p in others]).reshape(-1, 2)
+        own = np.array(belt.part.x_extent())
+        xs = np.linspace(lo, hi, max(2, int((hi - lo) / 2.0) + 1)) if hi > lo else [belt.s]
+        if not len(spans):
+            continue
+        gaps = [np.maximum(spans[:, 0] - (x + own[1]), (x + own[0]) - spans[:, 1]).min()
+                for x in xs]
+        best = xs[int(np.argmax(gaps))]
+        design = design.with_part(belt.replace(s=float(best)))
+    return design
+
+
 def belts(axes: tuple[AxisState, ...]
           ) -> tuple[tuple[AxisState, ...], tuple[PlacedPart, ...], list[str]]:
-    """A belt-pulley from each belt-driven axis's parent to it (paper 5.2), at the end of the
-    driven axis that reaches a wall. The axes come back with the turns the belts really give
-    (the nearest printable pulley pair when the ratio is not exact, with a warning)."""
+    """A belt-pulley from each belt-driven axis's parent to it (paper 5.2), near one end of
+    the stretch where both axes run (a driven axis that does not reach its parent's
+    x range is extended into it). The axes come back with those extents and the turns the belts
+    really give (the nearest printable pulley pair when the ratio is not exact, with a
+    warning)."""
     from cadtoy.mechanisms.belt_pulley import BeltPulley
 
     out, turns, warnings = [], {a.name: a.turns for a in axes}, []
-    for a in axes:  # parents come before their children
+    axes = list(axes)
+    for i, a in enumerate(axes):  # parents come before their children
         if a.parent is None:
             continue
         parent = next(p for p in axes if p.name == a.parent)
+        lo, hi = max(a.x_lo, parent.x_lo), min(a.x_hi, parent.x_hi)
+        if hi - lo < 2 * BELT_END:  # the axes do not meet in x: extend the driven one
+            if a.x_hi < parent.x_hi:
+                a = dataclasses.replace(a, x_hi=parent.x_lo + 2 * BELT_END)
+            else:
+                a = dataclasses.replace(a, x_lo=parent.x_hi - 2 * BELT_END)
+            axes[i] = a
+            lo, hi = max(a.x_lo, parent.x_lo), min(a.x_hi, parent.x_hi)
         pulley = BeltPulley.for_ratio(a.turns / parent.turns, parent.position, a.position)
         turns[a.name] = turns[parent.name] * pulley.ratio
         if turns[a.name] != a.turns:
@@ -191,7 +224,7 @@ def belts(axes: tuple[AxisState, ...]
                             f" between axes {pulley.dist:.0f} mm apart; it turns "
                             f"{turns[a.name]} times per cycle instead of {a.turns} (a taller box "
                             "gives the belt room)")
-        x = a.x_lo + 6.0 if a.x_lo <= parent.x_lo + 1e-6 else a.x_hi - 6.0
+        x = lo + BELT_END if abs(lo - a.x_lo) < 1e-6 else hi - BELT_END
         out.append(PlacedPart(f"belt_pulley-{len(out) + 1}", pulley, parent.name, float(x),
                               to_axis=a.name))
     axes = tuple(dataclasses.replace(a, turns=turns[a.name]) for a in axes)
