@@ -62,3 +62,24 @@ def test_seed_changes_the_design(tmp_path):
     assert _synth(tmp_path / "b", "--seed", "2").returncode == 0
     assert (tmp_path / "a" / "mechanism.json").read_bytes() != \
         (tmp_path / "b" / "mechanism.json").read_bytes()
+
+
+def test_out_of_reach_handle_ends_with_exit_3_and_a_report(tmp_path):
+    import shutil
+
+    import yaml
+
+    spec = yaml.safe_load(FLAG.read_text())
+    spec["components"][2]["shape"] = {"cylinder": {"center": [160, 1075, 60], "axis": [0, 1, 0],
+                                                   "radius": 10, "height": 6}}
+    spec["handles"][1] = {"component": "pad", "connection": "rigid", "point": [160, 1072, 60]}
+    shutil.copy(FLAG.parent / "pad.csv", tmp_path / "pad.csv")
+    (tmp_path / "toy.yaml").write_text(yaml.safe_dump(spec))
+    out = tmp_path / "out"
+    run = subprocess.run([sys.executable, "-m", "cadtoy.cli", "synth", str(tmp_path / "toy.yaml"),
+                          "--out", str(out), "--no-cad", "--iterations", "30"],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 3, run.stderr
+    assert "Traceback" not in run.stderr and "pad" in run.stderr
+    report = json.loads((out / "report.json").read_text())
+    assert report["feasible"] is False and any("pad" in w for w in report["warnings"])
