@@ -45,7 +45,8 @@ LAYER_PITCH = FACE + FAB.clearance  # x step between layers, mm
 PLATE_ROOM = FAB.plate + FAB.clearance  # extra x gap between motion work and drive chain
 CLEAR = FAB.clearance  # between non-meshing gears and from a gear to the region's edge, mm
 SHAFT_KEEP = FAB.hub  # radius kept free round a shaft that passes another gear's layer, mm
-T0, T1 = 100.0, 0.01  # temperature (cost units), geometric from T0 to T1 over the run
+T0, T1 = 300.0, 0.01  # temperature (cost units), geometric from T0 to T1 over each run
+RESTARTS = 2  # independent runs from fresh rough starts, sharing the iterations
 W_SHIFT = 1.0  # cost per module of profile shift (prefers unshifted pinions)
 W_VIOLATION = 100.0  # cost per mm of overlap while escaping an infeasible start
 INIT_TRIES = 64
@@ -137,6 +138,7 @@ class GearTrainResult:
         meshes: (driver, driven, centre distance mm) in the order motion propagates.
         outputs: driven component -> name of the gear on its shaft.
         senses: driven component -> +1 / -1, the x direction of its hinge axis.
+        requested: driven component -> turns per cycle asked for (``GearTrain.driven``).
         k_main: turns per cycle of the main axis (about +x).
         terms, initial: energy terms of the result and of the start.
         feasible: no overlaps, everything inside the region.
@@ -220,22 +222,28 @@ def solve_gear_train(train: GearTrain, axis_yz, k_main: int, box_min, box_size,
         raise ValueError(f"iterations = {iterations!r}: give a whole number >= 0")
     p = _Problem(train, axis_yz, k_main, box_min, box_size, hinge_x, x_front)
     iterations = int(iterations)
-    cur = p.evaluate(p.initial(rng))
-    start, best = cur, cur
-    evaluations, accepted = INIT_TRIES, 0
+    start = best = p.evaluate(p.initial(rng))
+    evaluations, accepted, i = INIT_TRIES, 0, 0
     history = np.full(iterations, np.inf)
-    for i in range(iterations):
-        T = T0 * (T1 / T0) ** (i / max(iterations - 1, 1))
-        state = p.propose(cur.state, rng, T)
-        new = None if state is None else p.evaluate(state)
-        if state is not None:
-            evaluations += 1
-        if new is not None and _accept(new, cur, T, rng):
-            cur = new
-            accepted += 1
-        if _key(cur) < _key(best):
-            best = cur
-        history[i] = best.total if best.violation == 0 else np.inf
+    for run, length in enumerate(len(r) for r in np.array_split(range(iterations), RESTARTS)):
+        if run:  # each further run begins at a fresh rough start
+            cur = p.evaluate(p.initial(rng))
+            evaluations += INIT_TRIES
+        else:
+            cur = start
+        for j in range(length):
+            T = T0 * (T1 / T0) ** (j / max(length - 1, 1))
+            state = p.propose(cur.state, rng, T)
+            if state is not None:
+                new = p.evaluate(state)
+                evaluations += 1
+                if new is not None and _accept(new, cur, T, rng):
+                    cur = new
+                    accepted += 1
+            if _key(cur) < _key(best):
+                best = cur
+            history[i] = best.total if best.violation == 0 else np.inf
+            i += 1
     stop = "iterations done" if best.violation == 0 else "no feasible layout found"
     return p.result(best, start, iterations, evaluations, accepted, history, stop)
 
