@@ -20,6 +20,8 @@ def handle_source(toy: Toy, handle: Handle):
     return HandleProbe(handle.point, lambda p: motion.apply(p[None])[:, 0])
 
 
-def analyze_toy(toy: Toy) -> Analysis:
-    """Analyse every handle of ``toy`` and initialise its driving axes (paper 5.2)."""
-    return analyze({h.name: handle_source(toy, h) for h in toy.handles}, toy.box)
+def analyze_toy(toy: Toy, exclude: frozenset[str] = frozenset()) -> Analysis:
+    """Analyse every handle of ``toy`` but those on the ``exclude`` components, and initialise
+    their driving axes (paper 5.2)."""
+    return analyze({h.name: handle_source(toy, h) for h in toy.handles
+                    if h.component not in exclude}, toy.box)

@@ -15,6 +15,8 @@ from cadtoy.mechanisms.fitting import FitResult, candidates_for, fit_part
 from cadtoy.spec.model import Handle, Toy
 from cadtoy.synthesis.design import AxisState, Design, PlacedPart
 
+TRAIN_SETBACK = 15.0  # mm from the front hand's hinge back to the gear train's front layer
+TRAIN_FACE = 6.0  # mm face width of a train gear's collision proxy
 BELT_END = 6.0  # mm from the end of the shared stretch of two axes to the belt's plane
 MOUNT_SHIFTS = (0.0, -0.1, 0.1, -0.2, 0.2)  # of the box length, tried in this order
 SLOT_DRIVES = {"linear_y": np.array([0.0, 1.0, 0.0]), "linear_z": np.array([0.0, 0.0, 1.0])}
@@ -103,6 +105,50 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
     return None if best is None else best[1]
 
 
+def default_axis(toy: Toy) -> AxisState:
+    """A main axis through the middle of the box, for a toy whose handles all hang from a gear
+    train (the analysis then has no handle to place axes by)."""
+    lo, size = toy.box.min, toy.box.size
+    return AxisState("axis-1", float(lo[1] + size[1] / 2), float(lo[2] + size[2] / 2),
+                     float(lo[0]), float(lo[0] + size[0]), Fraction(1), main=True)
+
+
+def train_speed(toy: Toy, main: AxisState) -> int:
+    """Turns per cycle of the main axis carrying a gear train: its own speed when other parts
+    set it, else the fastest driven component's (the train then only reduces)."""
+    others = {h.component for h in toy.handles} - {n for n, _ in toy.gear_train.driven}
+    return int(main.turns) if others else max(abs(k) for _, k in toy.gear_train.driven)
+
+
+def train_parts(toy: Toy, main: AxisState, rng: np.random.Generator) -> list[PlacedPart]:
+    """Solve the spec's gear train (paper Figure 8) on the main axis: one part per driven
+    component, turning it at exactly its requested speed by tooth counts."""
+    from cadtoy.mechanisms.train_hand import TrainHand
+    from cadtoy.synthesis.gear_train import solve_gear_train
+
+    train = toy.gear_train
+    hinge_x = {n: int(np.sign(toy.component(n).joint.axis[0]) or 1) for n, _ in train.driven}
+    front = min(toy.component(n).joint.origin[0] for n, _ in train.driven) - TRAIN_SETBACK
+    result = solve_gear_train(train, main.position, int(main.turns), toy.box.min, toy.box.size,
+                              rng, hinge_x=hinge_x, x_front=front)
+    if not result.feasible:
+        raise ValueError(f"gear_train: no layout found ({'; '.join(result.problems)})")
+    origin = np.array([0.0, main.y, main.z])
+    out = []
+    for i, (name, _) in enumerate(train.driven):
+        comp = toy.component(name)
+        handle = next(h for h in toy.handles if h.component == name)
+        s = float(comp.joint.origin[0])
+        local = origin + [s, 0.0, 0.0]
+        gears = tuple((g.x - s, g.centre[0] - main.y, g.centre[1] - main.z, g.tip_radius,
+                       TRAIN_FACE) for g in result.gears) if i == 0 else ()
+        part = TrainHand(centre=tuple(np.asarray(train.center, float) - local[1:]),
+                         axis_sign=hinge_x[name], ratio=result.turns(name) / main.turns,
+                         point=tuple(handle.point - local), gears=gears)
+        out.append(PlacedPart(f"gear_train-{i + 1}", part, main.name, s, drives=name))
+    return out
+
+
 def keep_previous(init: Initial, previous: Design, tol: float) -> Initial:
     """Motion editing (paper Figure 10): start from a previous design where it still fits. A
     previous part is kept for a handle when it drives the same component from an axis turning at
@@ -137,12 +183,18 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
     worse than N·δ_f (paper 5.2) and start again on the decomposed toy."""
     warnings: list[str] = []
     while True:
-        analysis = analyze_toy(toy)
-        axes, transmission, belt_warnings = belts(axes_from(analysis))
+        trained = frozenset(n for n, _ in toy.gear_train.driven) if toy.gear_train else frozenset()
+        analysis = analyze_toy(toy, trained)
+        axes, transmission, belt_warnings = belts(axes_from(analysis) or (default_axis(toy),))
         main = next(a for a in axes if a.main)
         parts, targets, cats, fits = [], {}, {}, {}
+        if toy.gear_train is not None:
+            main = dataclasses.replace(main, turns=Fraction(train_speed(toy, main)))
+            axes = tuple(main if a.main else a for a in axes)
+            parts += train_parts(toy, main, rng)
+            cats.update({c: "gear_train" for c in trained})
         redo = None
-        for handle in toy.handles:
+        for handle in (h for h in toy.handles if h.component not in trained):
             a_an = analysis.axis_of(handle.name)
             axis = next(a for a in axes if a.name == a_an.name) if a_an is not None else main
             found = fit_handle(toy, handle, axis, _options(toy, handle, analysis), rng)

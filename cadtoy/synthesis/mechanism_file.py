@@ -10,7 +10,7 @@ from pathlib import Path
 
 from cadtoy import __version__
 from cadtoy.errors import SpecError
-from cadtoy.mechanisms.registry import PARTS
+from cadtoy.mechanisms.registry import ALL_PARTS
 from cadtoy.synthesis.design import AxisState, Design, PlacedPart
 
 
@@ -58,7 +58,7 @@ def from_json(data: dict, source: str = "mechanism.json") -> Design:
                                a["parent"]) for a in data["axes"])
         parts = []
         for i, p in enumerate(data["parts"]):
-            cls = PARTS.get(p["type"])
+            cls = ALL_PARTS.get(p["type"])
             if cls is None:
                 raise SpecError([f"{source}: parts[{i}].type: unknown part type {p['type']!r}"])
             defaults = {f.name: f.default for f in dataclasses.fields(cls)}

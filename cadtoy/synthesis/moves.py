@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cadtoy.mechanisms.base import Part
-from cadtoy.mechanisms.fitting import candidates_for, fit_part
+from cadtoy.mechanisms.fitting import CANDIDATES, candidates_for, fit_part
 from cadtoy.spec.model import Toy
 from cadtoy.synthesis.design import Design, PlacedPart
 from cadtoy.synthesis.initialize import part_target
@@ -191,7 +191,7 @@ class Proposals:
     def type_change(self, design: Design) -> PlacedPart | None:
         """Replace a part by another type (or follower) that makes the same motion category,
         fitted afresh (the caller then runs the delayed-rejection shape moves)."""
-        driving = [p for p in design.parts if p.drives is not None]
+        driving = [p for p in design.parts if self.categories.get(p.drives) in CANDIDATES]
         if not driving:
             return None
         p = driving[int(self.rng.integers(len(driving)))]

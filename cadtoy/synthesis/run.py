@@ -42,9 +42,11 @@ class Synthesis:
 
 def ignored_pairs(toy: Toy, design) -> frozenset[tuple[str, str]]:
     """Part pairs whose collisions are ignored: the two parts of a decomposed motion (paper
-    5.2), which share the parent's axis by design."""
+    5.2), which share the parent's axis by design, and the outputs of one gear train (coaxial
+    by design; the train's own layout keeps its gears apart)."""
     by_comp = {p.drives: p.name for p in design.parts if p.drives is not None}
-    pairs = set()
+    train = sorted(p.name for p in design.parts if p.type == "gear_train")
+    pairs = {(a, b) for i, a in enumerate(train) for b in train[i + 1:]}  # one gear train
     for child in toy.options.decompose:
         parent = toy.component(child).parent
         if child in by_comp and parent in by_comp:
