@@ -162,7 +162,7 @@ def _classify(points: np.ndarray, scale: float, tol: Tolerance) -> dict:
     best = choose(fits, p, len(points), tol)
     cat = categorize(best, p, tol)
     primitive = "point" if best is None else best.kind
-    if cat.name == "unsupported" and _on_y_cylinder(points, p, tol):
+    if cat.name == "unsupported" and primitive != "helix" and _on_y_cylinder(points, p, tol):
         primitive = "helix"
         cat = Category("helical_y", "helical_y", CANDIDATES["helical_y"])
     return dict(
