@@ -24,6 +24,7 @@ COOLING = 0.9
 STAGE = 300
 MOVE_ODDS = (0.7, 0.2, 0.1)
 DELAYED = 150
+DELAYED_BATCH = 15
 
 
 @dataclass(frozen=True, eq=False)
@@ -119,8 +120,10 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
 def _type_change(proposals: Proposals, design: Design, rng: np.random.Generator
                  ) -> Design | None:
     """A type change with delayed rejection: the new part, fitted afresh, gets ``DELAYED``
-    greedy Gaussian shape moves on its own handle error (Eq. 3, paper 5.4) before the whole
-    design is judged. The inner moves touch one part's handles only and count as one iteration."""
+    Gaussian shape moves on its own handle error (Eq. 3, paper 5.4) before the whole design is
+    judged; they are drawn in rounds of ``DELAYED_BATCH`` from the current best and evaluated in
+    one batched call, the best improving feasible one kept. They touch one part's handles only
+    and count as one iteration."""
     new = proposals.type_change(design)
     if new is None:
         return None
@@ -128,15 +131,23 @@ def _type_change(proposals: Proposals, design: Design, rng: np.random.Generator
     theta = design.axis(new.axis).angles(proposals.toy.times)
     target = proposals.target(design, new)
     specs = proposals.specs(part)
+    if not specs:
+        return design.with_part(new)
+    lo, hi = np.array([s.lo for s in specs]), np.array([s.hi for s in specs])
     sigma = proposals.default_sigma(part)
     v = part.vector()
     err = float(((part.handle(theta) - target) ** 2).sum())
-    for _ in range(DELAYED):
-        i = int(rng.integers(len(v)))
-        w = v.copy()
-        w[i] = np.clip(w[i] + rng.normal(0.0, sigma[i]), specs[i].lo, specs[i].hi)
-        moved = part.with_vector(w)
-        e = float(((moved.handle(theta) - target) ** 2).sum())
-        if e < err and not moved.violations():
-            part, v, err = moved, w, e
+    for _ in range(DELAYED // DELAYED_BATCH):
+        V = np.repeat(v[None], DELAYED_BATCH, 0)
+        k = rng.integers(len(v), size=DELAYED_BATCH)
+        rows = np.arange(DELAYED_BATCH)
+        V[rows, k] = np.clip(V[rows, k] + rng.normal(0.0, sigma[k]), lo[k], hi[k])
+        E = ((part._handles(part.batch(V), theta) - target) ** 2).sum((1, 2))
+        for j in np.argsort(np.where(np.isfinite(E), E, np.inf)):
+            if not E[j] < err:
+                break
+            moved = part.with_vector(V[j])
+            if not moved.violations():
+                part, v, err = moved, V[j], float(E[j])
+                break
     return design.with_part(new.replace(part=part))

@@ -32,7 +32,10 @@ def _parse(v, default):
     return v
 
 
-def to_json(design: Design, toy_name: str, seed: int, decompose: tuple[str, ...]) -> dict:
+def to_json(design: Design, toy_name: str, seed: int, decompose: tuple[str, ...],
+            spec_path=None) -> dict:
+    """The mechanism file's content; ``spec_path`` (the toy spec, stored absolute) lets
+    ``cadtoy build`` find the spec again."""
     axes = [{"name": a.name, "y": a.y, "z": a.z, "x_lo": a.x_lo, "x_hi": a.x_hi,
              "turns_per_cycle": str(a.turns), "main": a.main, "parent": a.parent}
             for a in design.axes]
@@ -46,8 +49,11 @@ def to_json(design: Design, toy_name: str, seed: int, decompose: tuple[str, ...]
     edges = [{"kind": "belt", "from": p.axis, "to": p.to_axis, "part": p.name,
               "ratio": str(design.axis(p.to_axis).turns / design.axis(p.axis).turns)}
              for p in design.parts if p.to_axis is not None]
-    return {"cadtoy": __version__, "spec": toy_name, "seed": seed, "axes": axes,
-            "parts": parts, "edges": edges, "decompose": list(decompose)}
+    out = {"cadtoy": __version__, "spec": toy_name, "seed": seed, "axes": axes,
+           "parts": parts, "edges": edges, "decompose": list(decompose)}
+    if spec_path is not None:
+        out["spec_path"] = str(Path(spec_path).resolve())
+    return out
 
 
 def from_json(data: dict, source: str = "mechanism.json") -> Design:

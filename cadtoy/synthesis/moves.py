@@ -18,6 +18,7 @@ ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
 LENGTH_STEP = 1.0 / 20.0  # δ_s for lengths, of the box diagonal
 TYPE_CHANGE_EVALS = 15  # optimiser iterations fitting the new part of a type change
 REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
+REFIT_FRAMES = 25  # at most about this many frames enter a constrained-sampling refit
 
 
 def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np.ndarray,
@@ -136,7 +137,8 @@ class Proposals:
             theta = design.axis(p.axis).angles(self.toy.times)
             lo = np.array([s.lo for s in specs])
             hi = np.array([s.hi for s in specs])
-            new = refine(new, i, self.target(design, p), theta, lo, hi)
+            step = max(1, len(theta) // REFIT_FRAMES)  # a proposal: a subsample will do
+            new = refine(new, i, self.target(design, p)[::step], theta[::step], lo, hi)
         if new.violations():
             return None
         return p.replace(part=new)
