@@ -147,7 +147,8 @@ class _SpecLoader(yaml.SafeLoader):
             raise
         except (ValueError, TypeError, KeyError, AttributeError, OverflowError) as exc:
             tag = node.tag.rsplit(":", 1)[-1]
-            why = "too many digits" if "digits" in str(exc) else str(exc)[:60]
+            why = ("too many digits" if "digits" in str(exc)
+                   else str(exc)[:60] if isinstance(exc, ValueError) else f"not a valid {tag}")
             raise yaml.constructor.ConstructorError(
                 None, None, f"cannot read {describe(node.value)} as {tag} ({why})",
                 node.start_mark) from None

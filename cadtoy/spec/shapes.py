@@ -3,11 +3,18 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import re
+import sys
+import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 
 from cadtoy.spec.fields import (
+    MAX_MAGNITUDE,
     Problems,
     file_problem,
     join,
@@ -110,7 +117,7 @@ def _mesh_file(p: Problems, raw: object, path: str, base_dir: Path) -> Shape | N
     try:
         vertices, faces = _read_step(file) if suffix in STEP_SUFFIXES else _read_mesh(file)
     except Exception as exc:  # a corrupt file can fail anywhere inside the readers
-        p.add(path, f"{shown}: cannot read mesh ({type(exc).__name__}: {str(exc)[:80]})")
+        p.add(path, f"{shown}: cannot read mesh ({type(exc).__name__}: {str(exc)[:120]})")
         return None
     if len(faces) == 0 or len(vertices) < 3:
         p.add(path, f"{shown}: the mesh has no triangles")
@@ -124,6 +131,10 @@ def _mesh_file(p: Problems, raw: object, path: str, base_dir: Path) -> Shape | N
         return None
     if not np.all(np.isfinite(vertices)):
         p.add(path, f"{shown}: the mesh has non-finite vertex coordinates")
+        return None
+    if np.abs(vertices).max() > MAX_MAGNITUDE:
+        p.add(path, f"{shown}: the mesh has coordinates beyond {MAX_MAGNITUDE:g} mm (is it in "
+              "millimetres?)")
         return None
     extent = vertices.max(0) - vertices.min(0)
     if np.count_nonzero(extent > 1e-9) < 2:
@@ -146,12 +157,13 @@ def _has_area(vertices: np.ndarray, faces: np.ndarray) -> bool:
 
 def _read_mesh(file: Path) -> tuple[np.ndarray, np.ndarray]:
     """Vertices and triangles of a mesh file, merged as trimesh's ``process=True`` does, but
-    refusing NaN and infinite coordinates instead of silently dropping their triangles."""
+    refusing NaN and infinite coordinates instead of silently dropping their triangles (the
+    caller refuses those, and absurd ones, from the unprocessed mesh)."""
     import trimesh
 
     m = trimesh.load(file, force="mesh", process=False)
     vertices = np.asarray(m.vertices, float)
-    if not np.all(np.isfinite(vertices)):
+    if len(vertices) and not np.abs(vertices).max() <= MAX_MAGNITUDE:
         return vertices, np.asarray(m.faces, int)
     m.process()
     return np.asarray(m.vertices, float), np.asarray(m.faces, int)
@@ -160,6 +172,30 @@ def _read_mesh(file: Path) -> tuple[np.ndarray, np.ndarray]:
 def _read_step(file: Path) -> tuple[np.ndarray, np.ndarray]:
     from build123d import import_step  # lazy: 4-6 s, only when a STEP shape is given
 
-    shape = import_step(str(file))
+    with _fd1_captured() as said:
+        shape = import_step(str(file))
+    if shape is None or shape.is_null or not shape.faces():
+        why = said()
+        raise ValueError(f"no shape in the file{' (' + why + ')' if why else ''}")
     verts, tris = shape.tessellate(0.05)
     return np.array([[v.X, v.Y, v.Z] for v in verts], float), np.asarray(tris, int)
+
+
+@contextlib.contextmanager
+def _fd1_captured() -> Iterator:
+    """OCCT's STEP reader prints its parse errors, in colour, on file descriptor 1 (standard
+    output): catch them, so that the problem line can say what OCCT said instead."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    with tempfile.TemporaryFile() as out:
+        os.dup2(out.fileno(), 1)
+        text: list[str] = []
+        try:
+            yield lambda: " ".join(text)
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+            out.seek(0)
+            said = re.sub(r"\x1b\[[0-9;]*m|\*{4}|ERR StepFile : ", "",
+                          out.read(2000).decode("utf-8", "replace"))
+            text.append(" ".join(said.split()))
