@@ -135,8 +135,30 @@ def _check_out(out) -> None:
 
 
 def _build(args: argparse.Namespace) -> int:
-    print("cadtoy build: not built yet (the CAD issue has not landed)", file=sys.stderr)
-    return 1
+    """CAD from a mechanism.json: find its spec (``spec_path``, else by name), re-simulate,
+    write assembly.step, stl/, toy.3mf, preview.gif and report.json "cad" into --out (default:
+    the mechanism's folder) atomically. Exit 2 for a bad mechanism file; failed CAD checks
+    are warnings (as in ``synth``): they are listed in report.json "cad"."""
+    from pathlib import Path
+
+    mechanism = Path(args.mechanism)
+    if not mechanism.is_file():
+        raise SpecError([f"{mechanism}: no such mechanism file"])
+    out = Path(args.out) if args.out else mechanism.resolve().parent
+    _check_out(out)
+    from cadtoy.cad.rebuild import build
+
+    cad, folder = build(mechanism, out)
+    checks = cad["checks"]
+    print(f"{folder}: {cad['solids']} solids ({cad['printable']} printable) in "
+          f"{cad['seconds']['total']:.1f} s; checks {'ok' if cad['ok'] else 'failed'}")
+    for name in checks["failures"]:
+        print(f"warning: CAD check {name} failed (see report.json cad.checks.{name})",
+              file=sys.stderr)
+    for name, size in checks["bed"].get("too_big", {}).items():
+        print(f"warning: {name} ({size[0]:.0f} x {size[1]:.0f} mm) does not fit the bed",
+              file=sys.stderr)
+    return 0
 
 
 _COMMANDS = {"check": _check, "analyze": _analyze, "synth": _synth, "build": _build}

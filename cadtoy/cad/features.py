@@ -1,0 +1,319 @@
+"""Feature components as solids (primitives rebuilt exactly, meshes sewn from their triangles),
+slotted connectors with their pins, channels for follower rods through static features, and
+the probes that compare every part's CAD handle with the simulated feature motion."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cadtoy.cad import kernel
+from cadtoy.cad.cams import tolerance
+from cadtoy.cad.model import FEATURE_COLOURS, Probe, frame, from_motion, transform
+from part_templates import SlottedConnector
+from part_templates.axles import Axle
+
+MAX_TRIANGLES = 20000  # larger feature meshes are replaced by their convex hull in the STEP
+
+
+def _moves(motion) -> bool:
+    return bool(np.abs(motion.R - np.eye(3)).max() > 1e-9 or np.abs(motion.t).max() > 1e-9)
+
+
+def shape_solid(shape, note=None):
+    """A build123d solid of a component's frame-0 ``Shape`` (world, mm)."""
+    from build123d import Box, Sphere
+
+    p = shape.params
+    if shape.kind == "box":
+        return kernel.located(Box(*map(float, p["size"])), _at(p["center"]))
+    if shape.kind == "sphere":
+        return kernel.located(Sphere(float(p["radius"])), _at(p["center"]))
+    if shape.kind == "cylinder":
+        c, a, h = (np.asarray(p["center"], float), np.asarray(p["axis"], float),
+                   float(p["height"]))
+        a = a / np.linalg.norm(a)
+        return kernel.cylinder(c - a * h / 2, c + a * h / 2, float(p["radius"]))
+    vertices, faces = shape.vertices, shape.faces
+    if len(faces) > MAX_TRIANGLES:
+        import trimesh
+
+        hull = trimesh.Trimesh(vertices, faces).convex_hull
+        vertices, faces = hull.vertices, hull.faces
+        if note:
+            note(f"a feature mesh has more than {MAX_TRIANGLES} triangles: its convex hull "
+                 "stands in for it")
+    return mesh_solid(vertices, faces)
+
+
+def _at(centre):
+    from cadtoy.cad.model import rigid
+
+    return rigid(t=np.asarray(centre, float))
+
+
+def mesh_solid(vertices: np.ndarray, faces: np.ndarray):
+    """A solid sewn from a closed triangle mesh (one planar face per triangle)."""
+    from build123d import Solid
+    from OCP.BRepBuilderAPI import (
+        BRepBuilderAPI_MakeFace,
+        BRepBuilderAPI_MakePolygon,
+        BRepBuilderAPI_MakeSolid,
+        BRepBuilderAPI_Sewing,
+    )
+    from OCP.gp import gp_Pnt
+    from OCP.TopAbs import TopAbs_SHELL
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    sew = BRepBuilderAPI_Sewing(1e-6)
+    pts = [gp_Pnt(*map(float, v)) for v in vertices]
+
+    for a, b, c in faces:
+        if len({int(a), int(b), int(c)}) < 3:
+            continue
+        poly = BRepBuilderAPI_MakePolygon(pts[a], pts[b], pts[c], True)
+        if not poly.IsDone():
+            continue
+        face = BRepBuilderAPI_MakeFace(poly.Wire(), True)
+        if face.IsDone():
+            sew.Add(face.Face())
+    sew.Perform()
+    maker = BRepBuilderAPI_MakeSolid()
+    explorer = TopExp_Explorer(sew.SewedShape(), TopAbs_SHELL)
+    while explorer.More():
+        maker.Add(TopoDS.Shell_s(explorer.Current()))
+        explorer.Next()
+    solid = Solid(maker.Solid())
+    if solid.volume < 0:
+        solid = Solid(solid.wrapped.Reversed())
+    return solid.clean()  # merge coplanar triangles into faces
+
+
+def build_features(ctx) -> dict:
+    """Every component as a solid (its name, or feature-<name> if a mechanism solid has that
+    name); returns component -> solid name."""
+    names = {s.name for s in ctx.asm.solids}
+    out = {}
+    for i, comp in enumerate(ctx.toy.components):
+        name = comp.name if comp.name not in names else f"feature-{comp.name}"
+        m = ctx.sim.motions[comp.name]
+        pose = from_motion(m.R, m.t) if _moves(m) else None
+        ctx.add(name, shape_solid(comp.shape, ctx.note), "feature", comp.name, np.eye(4),
+                pose=pose, colour=FEATURE_COLOURS[i % len(FEATURE_COLOURS)])
+        out[comp.name] = name
+    for comp in ctx.toy.components:
+        if comp.parent == "base":
+            ctx.asm.touch(out[comp.name], "top-plate")
+        else:
+            ctx.asm.touch(out[comp.name], out[comp.parent])
+    return out
+
+
+def connect(ctx, features: dict) -> None:
+    """Connectors, touching pairs and handle probes between each part and its component."""
+    tol = tolerance(ctx)
+    for pp in ctx.design.parts:
+        if pp.drives is None or pp.name not in ctx.outputs:
+            continue
+        comp = pp.drives
+        solid_name, handle_t = ctx.outputs[pp.name]
+        out = ctx.asm.solid(solid_name)
+        ctx.asm.touch(solid_name, features[comp])
+        if comp in ctx.decomposed:
+            ctx.asm.touch(solid_name, features[ctx.toy.component(comp).parent])
+        for s in ctx.asm.solids:  # every moving piece of the part may touch its component
+            if s.owner == pp.name and s.pose is not None and s.name != solid_name:
+                if out.pose is not None and np.allclose(s.pose, out.pose):
+                    ctx.asm.touch(s.name, features[comp])
+        handle = next(h for h in ctx.toy.handles if h.component == comp)
+        if handle.connection == "slotted":
+            _slotted(ctx, pp, out, handle_t, features)
+            continue
+        motion = ctx.sim.motions[comp]
+        attach = np.asarray(ctx.sim.inputs[comp].points[0], float)
+        target = motion.apply(attach[None])[:, 0]
+
+        def agree(frames, out=out, handle_t=handle_t, target=target):
+            return np.linalg.norm(out.world(handle_t, frames) - target[frames], axis=1)
+
+        ctx.asm.probes.append(Probe("handle", f"{pp.name}: handle on {comp}", agree, tol,
+                                    "distance between the part's CAD handle and the "
+                                    "simulated attachment point on the component, mm"))
+        if handle.connection == "rigid":
+            R_sim = motion.R
+
+            def turn(frames, out=out, R_sim=R_sim):
+                R = out.at(frames)[:, :3, :3]
+                rel = np.einsum("fji,fjk->fik", R_sim[frames], R)
+                c = (np.trace(rel, axis1=1, axis2=2) - 1) / 2
+                return np.degrees(np.arccos(np.clip(c, -1, 1)))
+
+            ctx.asm.probes.append(Probe("handle", f"{pp.name}: {comp} turns with the part",
+                                        turn, 0.5, "angle between the part's output and the "
+                                        "component's simulated rotation, degrees"))
+
+
+def _slotted(ctx, pp, out, handle_t, features) -> None:
+    """A slotted connector fixed to the component, and the handle's pin sliding in it."""
+    pr = ctx.printer
+    comp = pp.drives
+    slot = ctx.sim.slots.get(comp)
+    if slot is None:
+        ctx.note(f"{pp.name}: no slot was simulated for {comp}; no connector")
+        return
+    from cadtoy.kinematics import feature_chains
+
+    chain = feature_chains(ctx.toy).chain_of(comp)
+    axis = np.asarray(chain.joints[0].axis, float)
+    axis /= np.linalg.norm(axis)
+    d = np.asarray(slot.direction, float)
+    pin_d, thick = 3.0, 3.0  # the pin and the connector's thickness, mm
+    conn_t = SlottedConnector(travel=max(slot.travel, 0.5), pin_diameter=pin_d, width=8.0,
+                              thickness=thick, mount_length=10.0, mount_hole=3.0, printer=pr)
+    pin_world = out.world(handle_t, [0])[0]
+    around = ctx.slotted.get(pp.name)
+    if around is not None:  # mounted on the component's side; the rod's post beside it
+        a = around["axis"]
+        centre = np.asarray(slot.point, float) + d * (slot.lo + slot.hi) / 2 + a * (
+            around["far"] + thick / 2)
+        pin_at = pin_world + a * around["post"]
+        pin_end = pin_world + a * (around["far"] + 0.3)
+        length = float(np.linalg.norm(pin_at - pin_end))
+        pin_dir = -a
+        probe_point = pin_world + a * (around["far"] + thick / 2)
+    else:  # beside the rod, through the component (which is carved for it)
+        half = getattr(out.template, "rod_width", getattr(out.template, "rod_diameter", 6.0)) / 2
+        side = half + pr.clearance + thick / 2
+        a = axis
+        centre = np.asarray(slot.point, float) + d * (slot.lo + slot.hi) / 2 + axis * side
+        pin_at, pin_dir = pin_world, axis
+        length = side + thick / 2 + 1.5
+        probe_point = pin_world
+    place = frame(d, axis, centre)
+    m = ctx.sim.motions[comp]
+    conn = ctx.add(f"{pp.name}-connector", conn_t, "connector", pp.name, place,
+                   template=conn_t, pose=from_motion(m.R, m.t))
+    ctx.asm.touch(conn.name, features[comp])
+    pin_t = Axle(pin_d, length, 0.3, pr)
+    helper = np.cross(pin_dir, [1.0, 0, 0]) if abs(pin_dir[0]) < 0.9 else np.cross(
+        pin_dir, [0, 1.0, 0])
+    pin_place = frame(helper, pin_dir, pin_at)
+    pin = ctx.add(f"{pp.name}-slot-pin", pin_t, "pin", pp.name, pin_place, template=pin_t,
+                  pose=out.pose)
+    ctx.asm.touch(pin.name, out.name)
+    ctx.asm.touch(pin.name, conn.name)
+    ctx.asm.touch(out.name, features[comp])
+    probe_t = transform(np.linalg.inv(out.place), probe_point)
+    tol = tolerance(ctx)
+    half = (slot.travel + pr.clearance) / 2  # the pin centre's room along the slot
+
+    def in_slot(frames):
+        p = out.world(probe_t, frames)
+        M = conn.at(frames) @ conn.place
+        q = np.einsum("fji,fj->fi", M[:, :3, :3], p - M[:, :3, 3])
+        return np.abs(q[:, 1]) + np.maximum(np.abs(q[:, 0]) - half, 0.0)
+
+    ctx.asm.probes.append(Probe("pin_in_slot", f"{pp.name}: pin in {comp}'s slot", in_slot,
+                                tol, "how far the handle's pin leaves the connector slot's "
+                                "centre line or its ends, mm"))
+
+
+_DIRS = np.array([[i, j, k] for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)
+                  if (i, j, k) != (0, 0, 0)], float)
+_DIRS /= np.linalg.norm(_DIRS, axis=1, keepdims=True)
+
+
+def hull_mesh(points: np.ndarray, grow: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices, outward triangles) of the convex hull of ``points`` (P, 3), grown by about
+    ``grow`` mm (the hull of the points pushed along 26 directions)."""
+    from scipy.spatial import ConvexHull
+
+    pts = np.asarray(points, float)
+    pts = pts[ConvexHull(pts).vertices]
+    if grow > 0:
+        pts = (pts[:, None, :] + grow * _DIRS[None]).reshape(-1, 3)
+    hull = ConvexHull(pts)
+    keep = np.unique(hull.simplices)
+    index = -np.ones(len(pts), int)
+    index[keep] = np.arange(len(keep))
+    V = pts[keep]
+    F = index[hull.simplices]
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    flip = np.einsum("ij,ij->i", n, hull.equations[:, :3]) < 0
+    F[flip] = F[flip][:, ::-1]
+    return V, F
+
+
+CARVERS = ("follower", "pin", "connector", "rod", "lever", "slider", "roller")
+
+
+def channels(ctx, meshes: dict, features: dict) -> list[str]:
+    """Carve every feature where a moving mechanism piece passes through it: the piece's
+    sweep relative to the feature over the frames where they meet (hulls of consecutive
+    poses, grown by 2 clearances) is cut out; a rod through a static body gets a channel, a pin
+    sliding under its lever a groove. Pieces mounted on the feature (no relative motion, meant
+    to touch) are left alone. Returns the features cut."""
+    from cadtoy.cad.checks import _manifold
+
+    pr = ctx.printer
+    changed = []
+    frames = np.arange(ctx.n)
+    for fname in features.values():
+        f = ctx.asm.solid(fname)
+        fV, fF = meshes[fname]
+        f_lo, f_hi = fV.min(0), fV.max(0)
+        f_man = _manifold(fV, fF)
+        cutters = []
+        for s in ctx.asm.solids:
+            if s.kind not in CARVERS or s.pose is None or s.name not in meshes:
+                continue
+            rel = np.linalg.inv(f.at(frames)) @ s.at(frames)
+            still = np.abs(rel - rel[0]).max() < 1e-3
+            if still and frozenset((s.name, fname)) in ctx.asm.touching:
+                continue
+            V, F = meshes[s.name]
+            s_man = _manifold(V, F)
+            hits = set()
+            for j, M in enumerate(rel):
+                P = V @ M[:3, :3].T + M[:3, 3]
+                if np.any(P.min(0) > f_hi) or np.any(P.max(0) < f_lo):
+                    continue
+                if (s_man.transform(M[:3]) ^ f_man).volume() > 0.05:
+                    hits.add(j)
+            if not hits:
+                continue
+            # the piece's box in its own frame, swept over runs of frames where it meets f
+            local = transform(np.linalg.inv(s.place), V)
+            lo, hi = local.min(0) - 2 * pr.clearance, local.max(0) + 2 * pr.clearance
+            box = transform(s.place, np.array([[x, y, z] for x in (lo[0], hi[0])
+                                               for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]))
+            n = len(frames)
+            run = []
+            for j in [*range(n), n]:
+                if j < n and (j in hits or (j + 1) % n in hits):
+                    run.append(j)
+                    turn = np.abs(rel[run[0]][:3, :3] - rel[j][:3, :3]).max()
+                    if turn < 0.1 and j < n - 1:
+                        continue
+                if run:
+                    pts = np.concatenate([transform(rel[k % n], box)
+                                          for k in [*run, run[-1] + 1]])
+                    cutters.append(_manifold(*hull_mesh(pts)))
+                    run = []
+            ctx.note(f"{fname}: carved where {s.name} passes through it")
+        if cutters:  # carved as meshes (robust), then sewn back into a faceted solid
+            import manifold3d
+
+            union = manifold3d.Manifold.batch_boolean(cutters, manifold3d.OpType.Add) \
+                if len(cutters) > 1 else cutters[0]
+            m = (f_man - union).to_mesh()
+            carved = mesh_solid(np.asarray(m.vert_properties)[:, :3], np.asarray(m.tri_verts))
+            if not carved.is_valid:
+                carved = carved.fix()
+            if not carved.is_valid or carved.volume <= 0:
+                ctx.note(f"{fname}: carving it left an invalid solid; it is kept whole (what "
+                         "passes through it shows in the interference check)")
+                continue
+            f.shape = carved
+            changed.append(fname)
+    return changed

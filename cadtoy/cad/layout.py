@@ -1,0 +1,301 @@
+"""The box and what holds the mechanism: axles (cut at crankshafts) with collars, the crank
+handle on the main axle, the walls with their axle holes and bearing bosses, auxiliary walls for
+partial axes and short shafts, and the top plate with guides and pass-through cut-outs."""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from cadtoy.cad import kernel
+from cadtoy.cad.cams import FLAT
+from cadtoy.cad.model import AXLE, frame, rigid
+from part_templates import AuxiliaryWall, BoxWall, Collar, CrankHandle, TopPlate
+from part_templates.axles import Axle
+from part_templates.box import Cutout
+
+COLLAR_W = 6.0
+BOSS = 3.0
+HANDLE_T = 6.0
+AUX_FOOT = 16.0
+
+
+def _free(intervals, lo, hi, margin) -> bool:
+    return all(hi + margin <= a or lo - margin >= b for a, b, *_ in intervals)
+
+
+def build_axles(ctx) -> list[dict]:
+    """Axles, collars, the crank handle, walls and auxiliary walls. Returns the x-parallel
+    axles as dicts (y, z, d, x0, x1, name) for drilling posts."""
+    pr, t = ctx.printer, ctx.wall_t
+    bmin, bmax = ctx.box_min, ctx.box_max
+    lo_in, hi_in = bmin[0] + t, bmax[0] - t
+    wall_holes = {"left": [], "right": []}
+    wall_ends = {"left": [], "right": []}  # (axis, occupied intervals) for bosses and collars
+    aux: list[tuple[float, list]] = []
+    runs = []  # (name, y, z, d, x0, x1, pose, keyed intervals, gaps, main)
+    for a in ctx.design.axes:
+        keyed = list(ctx.keyed.get(a.name, []))
+        for pp in ctx.design.parts:
+            if pp.axis == a.name:
+                lo, hi = pp.part.x_extent()
+                keyed.append((pp.s + lo, pp.s + hi, pp.name))
+        if not keyed:
+            ctx.note(f"{a.name}: no part sits on it; no axle is built")
+            continue
+        runs.append((f"{a.name}-axle", a.y, a.z, ctx.axle_d[a.name], a.x_lo, a.x_hi,
+                     ctx.spin(a.name), keyed, ctx.gaps.get(a.name, []), a.main))
+    for s in ctx.shafts:
+        keyed = [k for k in _keyed_on(ctx, s)]
+        runs.append((s.name, s.y, s.z, s.diameter, s.x0, s.x1, s.pose, keyed, [], False))
+    axles = []
+    for name, y, z, d, x_lo, x_hi, pose, keyed, gaps, main in runs:
+        ext_lo = min(k[0] for k in keyed)
+        ext_hi = max(k[1] for k in keyed)
+        ends = {}
+        for side, reach, ext in (("left", x_lo, ext_lo), ("right", x_hi, ext_hi)):
+            near = ext - lo_in if side == "left" else hi_in - ext  # room to the wall, mm
+            at_wall = near < 2 * t + AUX_FOOT or (
+                reach <= lo_in + t if side == "left" else reach >= hi_in - t)
+            if at_wall:
+                wall_holes[side].append((y, z, d))
+                wall_ends[side].append(keyed)
+                ends[side] = (bmin[0] if side == "left" else bmax[0],
+                              lo_in if side == "left" else hi_in, "wall")
+            else:
+                xw = ext - pr.clearance - t / 2 - 1.0 if side == "left" else (
+                    ext + pr.clearance + t / 2 + 1.0)
+                xw = float(np.clip(xw, lo_in + AUX_FOOT / 2, hi_in - AUX_FOOT / 2))
+                aux.append((xw, [(y, z, d)]))
+                ends[side] = (xw - t / 2 if side == "left" else xw + t / 2,
+                              xw + t / 2 if side == "left" else xw - t / 2, "aux")
+        x0, x1 = ends["left"][0], ends["right"][0]
+        handle_side = None
+        if main:
+            handle_side = "right" if ends["right"][2] == "wall" else (
+                "left" if ends["left"][2] == "wall" else None)
+            if handle_side is None:
+                ctx.note(f"{name}: the main axle reaches no box wall; it has no crank handle")
+            elif handle_side == "right":
+                x1 = bmax[0] + pr.clearance + HANDLE_T
+            else:
+                x0 = bmin[0] - pr.clearance - HANDLE_T
+        axles.append({"name": name, "y": y, "z": z, "d": d, "x0": x0, "x1": x1, "pose": pose,
+                      "keyed": keyed, "gaps": sorted(gaps), "ends": ends,
+                      "handle": handle_side})
+    # bosses on a side wall where every axle end has room for boss + collar
+    boss = {}
+    for side in ("left", "right"):
+        ok = True
+        for (inner, keyed) in ((lo_in if side == "left" else hi_in, k) for k in wall_ends[side]):
+            lo, hi = (inner, inner + BOSS + COLLAR_W + 2 * pr.clearance) if side == "left" \
+                else (inner - BOSS - COLLAR_W - 2 * pr.clearance, inner)
+            ok &= _free(keyed, lo, hi, 0.0)
+        boss[side] = BOSS if ok and wall_ends[side] else 0.0
+    for ax in axles:
+        _axle_solids(ctx, ax, boss)
+    # walls
+    size = bmax - bmin
+    for side in ("floor", "left", "right", "back", "front"):
+        wall_t = BoxWall(side, bmin, size, t, wall_holes.get(side, ()),
+                         boss.get(side, 0.0), printer=pr)
+        ctx.add(f"box-{side}", wall_t, "panel", "box", np.eye(4), template=wall_t)
+    _aux_walls(ctx, aux, axles)
+    return axles
+
+
+def _keyed_on(ctx, shaft):
+    out = []
+    for solid in ctx.asm.solids:
+        if solid.owner == shaft.owner and solid.kind in ("pulley", "crank"):
+            box = solid.shape.bounding_box()
+            c = np.array([box.center().Y, box.center().Z])
+            if np.hypot(*(c - [shaft.y, shaft.z])) < 1.0:
+                out.append((box.min.X, box.max.X, solid.name))
+    return out or [(shaft.x0, shaft.x1, shaft.owner)]
+
+
+def _axle_solids(ctx, ax, boss) -> None:
+    pr = ctx.printer
+    name, y, z, d = ax["name"], ax["y"], ax["z"], ax["d"]
+    cuts = [(lo, hi) for lo, hi in ax["gaps"] if ax["x0"] < lo < hi < ax["x1"]]
+    edges = [ax["x0"]] + [v for c in cuts for v in c] + [ax["x1"]]
+    pieces = list(zip(edges[0::2], edges[1::2], strict=True))
+    for i, (xa, xb) in enumerate(pieces):
+        axle_t = Axle(d, xb - xa, FLAT, pr)
+        ctx.add(name if len(pieces) == 1 else f"{name}-{i + 1}", axle_t, "axle", name,
+                rigid(AXLE, (xa, y, z)), template=axle_t, pose=ax["pose"])
+    # collars inside the supports
+    for side in ("left", "right"):
+        inner = ax["ends"][side][1]
+        extra = boss.get(side, 0.0) if ax["ends"][side][2] == "wall" else 0.0
+        sign = 1.0 if side == "left" else -1.0
+        xc = inner + sign * (extra + pr.clearance + COLLAR_W / 2)
+        lo, hi = xc - COLLAR_W / 2, xc + COLLAR_W / 2
+        if not _free(ax["keyed"], lo, hi, pr.clearance) or not _free(cuts, lo, hi, 0.0):
+            ctx.note(f"{name}: no room for a collar at its {side} support; parts on it hold it "
+                     "in place along x")
+            continue
+        collar_t = Collar(d, COLLAR_W, set_screw=2.5, printer=pr)
+        ctx.add(f"{name}-collar-{side}", collar_t, "collar", name, rigid(AXLE, (xc, y, z)),
+                template=collar_t, pose=ax["pose"])
+    if ax["handle"]:
+        flat = FLAT if ax["handle"] == "right" else 0.0
+        handle_t = CrankHandle(arm_length=30.0, thickness=HANDLE_T, knob_diameter=8.0,
+                               knob_length=20.0, axle_diameter=d, axle_flat=flat, printer=pr)
+        if ax["handle"] == "right":
+            place = rigid(AXLE, (ctx.box_max[0] + pr.clearance + HANDLE_T / 2, y, z))
+        else:
+            place = frame((0, 1.0, 0), (-1.0, 0, 0),
+                          (ctx.box_min[0] - pr.clearance - HANDLE_T / 2, y, z))
+            ctx.note(f"{name}: the crank handle is on the left wall, on a round bore (glue or "
+                     "pin it)")
+        ctx.add("crank-handle", handle_t, "handle", name, place, template=handle_t,
+                pose=ax["pose"])
+
+
+def _aux_walls(ctx, aux, axles) -> None:
+    """Auxiliary walls (merged when at the same x), drilled for every axle through them."""
+    pr, t = ctx.printer, ctx.wall_t
+    merged: list[list] = []
+    for x, holes in sorted(aux, key=lambda a: a[0]):
+        if merged and abs(merged[-1][0] - x) < t + 1.0:
+            merged[-1][1].extend(holes)
+        else:
+            merged.append([x, list(holes)])
+    size = ctx.box_max - ctx.box_min
+    for i, (x, holes) in enumerate(merged):
+        holes = list(dict.fromkeys((round(y, 6), round(z, 6), d) for y, z, d in holes))
+        wall = None
+        for _ in range(3):
+            try:
+                wall = AuxiliaryWall(x, holes, ctx.box_min, size, t, margin=8.0, foot=AUX_FOOT,
+                                     printer=pr)
+            except ValueError as exc:
+                ctx.note(f"aux-wall-{i + 1}: {exc}")
+                wall = None
+                break
+            (lo, hi) = np.asarray(wall.extent[0]), np.asarray(wall.extent[1])
+            more = [(ax["y"], ax["z"], ax["d"]) for ax in axles
+                    if ax["x0"] < x < ax["x1"] and lo[1] <= ax["y"] <= hi[1]
+                    and lo[2] <= ax["z"] <= hi[2]
+                    and (round(ax["y"], 6), round(ax["z"], 6), ax["d"]) not in holes]
+            if not more:
+                break
+            holes += [(round(y, 6), round(z, 6), d) for y, z, d in more]
+        if wall is not None:
+            ctx.add(f"aux-wall-{i + 1}", wall, "support", "box", np.eye(4), template=wall)
+
+
+def drill_posts(ctx, axles) -> None:
+    """Holes in x-normal posts (guide and pivot posts) for the axles that pass through them."""
+    pr = ctx.printer
+    for name in ctx.posts:
+        post = ctx.asm.solid(name)
+        box = post.shape.bounding_box()
+        cuts = [kernel.cylinder((box.min.X - 1, ax["y"], ax["z"]),
+                                (box.max.X + 1, ax["y"], ax["z"]),
+                                (ax["d"] + pr.hole_clearance) / 2)
+                for ax in axles
+                if ax["x0"] < box.center().X < ax["x1"]
+                and box.min.Y - ax["d"] < ax["y"] < box.max.Y + ax["d"]
+                and box.min.Z - ax["d"] < ax["z"] < box.max.Z + ax["d"]]
+        if cuts:
+            post.shape = post.shape - cuts
+            ctx.note(f"{name}: drilled for the axle passing through it (a bearing)")
+
+
+def build_top_plate(ctx, meshes: dict) -> None:
+    """The top plate: bushings for the guided rods and shafts, and cut-outs (the swept
+    section of every other moving solid that passes the plate, grown by 2 clearances)."""
+    pr, t = ctx.printer, ctx.wall_t
+    guides = []
+    for g in sorted(ctx.guides, key=lambda g: -g.size):
+        if all(np.hypot(g.x - h.x, g.z - h.z) > 1.0 for h in guides):
+            guides.append(g)
+    tubes = [g.room - pr.clearance for g in guides if g.kind != "hole"]
+    length = float(np.clip(min(tubes), 3.0, 10.0)) if tubes else 10.0
+    cutouts = []
+    for g in guides:
+        kind = g.kind
+        if kind != "hole" and g.room - pr.clearance < length:
+            kind = "hole" if g.kind == "bushing" else "rect"
+            ctx.note(f"{g.solid}: no room for a guide tube under the top plate; it passes a "
+                     "plain hole")
+        size = (g.size, g.size) if kind == "rect" else g.size
+        if kind == "hole":
+            size = g.size + (pr.hole_clearance if g.kind != "hole" else 0.0)
+        cutouts.append(Cutout(g.x, g.z, kind, size))
+    guided = {g.solid for g in ctx.guides}
+    y_lo, y_hi = ctx.plate_y
+    for s in ctx.asm.solids:
+        if s.pose is None or s.kind in ("feature", "handle") or s.name in guided or (
+                s.name not in meshes):
+            continue
+        pts = _slab_section(meshes[s.name], s.pose, y_lo, y_hi)
+        if pts is not None:  # only what passes within the plate
+            lo, hi = ctx.box_min[[0, 2]], ctx.box_max[[0, 2]]
+            pts = pts[np.all((pts >= lo) & (pts <= hi), axis=1)]
+        if pts is None or len(pts) < 3:
+            continue
+        cutouts.append(_fit_cutout(pts))
+        ctx.note(f"top plate: a {cutouts[-1].kind} cut-out lets {s.name} through")
+    lo, hi = ctx.box_min[[0, 2]], ctx.box_max[[0, 2]]
+    kept = []
+    for c in cutouts:  # TopPlate refuses a cut-out within min_wall of its edge
+        size = c.size if isinstance(c.size, tuple) else (c.size, c.size)
+        radius = float(np.hypot(*size)) / 2 + 2 * pr.clearance + 2.4
+        edge = min(c.x - lo[0], hi[0] - c.x, c.z - lo[1], hi[1] - c.z) - radius
+        if edge < pr.min_wall:
+            ctx.note(f"top plate: no {c.kind} cut-out at (x={c.x:.1f}, z={c.z:.1f}): it would "
+                     "reach the plate's edge (what passes there hits the plate)")
+            continue
+        kept.append(c)
+    plate = TopPlate(ctx.box_min, ctx.box_max - ctx.box_min, t, kept, bushing_length=length,
+                     printer=pr)
+    ctx.add("top-plate", plate, "top", "box", np.eye(4), template=plate, wall=plate.wall)
+
+
+def _fit_cutout(pts: np.ndarray) -> Cutout:
+    """The TopPlate cut-out covering the swept section points (P, 2) of x, z: a round hole
+    when the section is about as wide as long, else a slot along its principal direction
+    (TopPlate adds the clearance all round)."""
+    c = (pts.min(0) + pts.max(0)) / 2
+    d = pts - c
+    _, _, vt = np.linalg.svd(d - d.mean(0), full_matrices=False)
+    u = vt[0]
+    along, across = d @ u, d @ np.array([-u[1], u[0]])
+    length, width = float(np.ptp(along)), float(np.ptp(across))
+    if length < 1.3 * width:
+        centre = c
+        return Cutout(float(centre[0]), float(centre[1]), "hole",
+                      float(2 * np.linalg.norm(pts - centre, axis=1).max()))
+    centre = c + u * (along.max() + along.min()) / 2 + np.array([-u[1], u[0]]) * (
+        across.max() + across.min()) / 2
+    angle = float(np.degrees(np.arctan2(u[1], u[0])))
+    return Cutout(float(centre[0]), float(centre[1]), "slot", (length + width, width), angle)
+
+
+def _slab_section(mesh, pose, y_lo, y_hi):
+    """(P, 2) x, z points of a posed mesh's sections in the slab y_lo..y_hi over all frames,
+    or None when it never enters it."""
+    V, F = mesh
+    out = []
+    for M in pose:
+        W = V @ M[:3, :3].T + M[:3, 3]
+        if W[:, 1].max() < y_lo or W[:, 1].min() > y_hi:
+            continue
+        m = trimesh.Trimesh(W, F, process=False)
+        for y in np.linspace(y_lo + 0.05, y_hi - 0.05, 4):
+            seg = trimesh.intersections.mesh_plane(m, (0, 1.0, 0), (0, y, 0))
+            if len(seg):
+                out.append(seg.reshape(-1, 3)[:, [0, 2]])
+        inside = W[(W[:, 1] >= y_lo) & (W[:, 1] <= y_hi)]
+        if len(inside):
+            out.append(inside[:, [0, 2]])
+    if not out:
+        return None
+    return np.concatenate(out)
+
+
+__all__ = ["build_axles", "build_top_plate", "drill_posts"]
