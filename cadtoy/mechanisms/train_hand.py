@@ -25,8 +25,10 @@ class TrainHand(Part):
         axis_sign: +1 when the component's hinge axis is +x, -1 for -x.
         ratio: component turns per axis turn about its hinge axis, exact.
         point: (x, y, z) the handle point at frame 0, local.
-        gears: (x, y, z, tip radius, face width) of each gear of the train, local, for collision
-            proxies (empty for the second output of a train, whose gears the first carries).
+        gears: one (x, y, z, tip radius, face width, teeth, module, profile shift, tooth phase,
+            turns per axis turn about +x) per gear of the train, local, mm, rad, for the CAD and
+            the collision proxies (empty for the second output of a train, whose gears the first
+            carries).
     """
 
     TYPE: ClassVar[str] = "gear_train"
@@ -38,7 +40,7 @@ class TrainHand(Part):
     axis_sign: int = 1
     ratio: Fraction = Fraction(1)
     point: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    gears: tuple[tuple[float, float, float, float, float], ...] = ()
+    gears: tuple[tuple, ...] = ()
 
     def names(self):
         return ()
@@ -66,8 +68,8 @@ class TrainHand(Part):
 
     def proxies(self, theta) -> list[px.Proxy]:
         n = len(np.asarray(theta))
-        out = [px.cylinder(f"gear-{i}", (x, y, z), [1, 0, 0], r, w, n)
-               for i, (x, y, z, r, w) in enumerate(self.gears)]
+        out = [px.cylinder(f"gear-{i}", g[:3], [1, 0, 0], g[3], g[4], n)
+               for i, g in enumerate(self.gears)]
         if not out:  # the shaft alone
             out.append(px.cylinder("shaft", (self.point[0], *self.centre), [1, 0, 0],
                                    FAB.hub, FAB.plate, n))

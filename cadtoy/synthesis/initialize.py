@@ -141,7 +141,8 @@ def train_parts(toy: Toy, main: AxisState, rng: np.random.Generator) -> list[Pla
         s = float(comp.joint.origin[0])
         local = origin + [s, 0.0, 0.0]
         gears = tuple((g.x - s, g.centre[0] - main.y, g.centre[1] - main.z, g.tip_radius,
-                       TRAIN_FACE) for g in result.gears) if i == 0 else ()
+                       TRAIN_FACE, g.teeth, g.module, g.shift, g.phase, g.turns / main.turns)
+                      for g in result.gears) if i == 0 else ()
         part = TrainHand(centre=tuple(np.asarray(train.center, float) - local[1:]),
                          axis_sign=hinge_x[name], ratio=result.turns(name) / main.turns,
                          point=tuple(handle.point - local), gears=gears)

@@ -127,7 +127,7 @@ def write_outputs(s: Synthesis, out: Path, no_cad: bool, started: float) -> bool
     best = s.best
     with atomic_folder(out) as tmp:
         write_json(tmp / "mechanism.json", mechanism_file.to_json(
-            best.design, s.toy.name, s.seed, s.toy.options.decompose))
+            best.design, s.toy.name, s.seed, s.toy.options.decompose, spec_path=s.toy.path))
         if best.sim is not None:
             for name, motion in best.sim.motions.items():
                 write_motion_csv(tmp / "motion" / f"{name}.csv", motion.rows())
