@@ -8,10 +8,36 @@ from dataclasses import dataclass
 import numpy as np
 
 from cadtoy.kinematics import HandleMotion, Simulation, simulate
+from cadtoy.mechanisms.proxies import Proxy
 from cadtoy.spec.model import Toy
 from cadtoy.synthesis import cost
 from cadtoy.synthesis.collision import Body, CollisionWorld
 from cadtoy.synthesis.design import Design, PlacedPart
+
+BOX = "box"  # the collision body of the box's floor and side walls
+WALL = 3.0  # mm, the panels' thickness (part_templates.box)
+AXIS_TOL = 0.5  # mm a decomposed handle may sit off its parent's hinge axis
+
+
+def box_body(toy: Toy) -> Body:
+    """The floor and the four side walls as static boxes (the top plate is left out: follower
+    rods, shafts and levers pass through it where they drive the features)."""
+    lo, size = toy.box.min, toy.box.size
+    hi = lo + size
+    n = toy.frames
+    slabs = [(lo, np.array([hi[0], lo[1] + WALL, hi[2]]))]
+    for axis in (0, 2):
+        for side in (0, 1):
+            a, b = lo.copy(), hi.copy()
+            if side == 0:
+                b[axis] = lo[axis] + WALL
+            else:
+                a[axis] = hi[axis] - WALL
+            slabs.append((a, b))
+    I = np.broadcast_to(np.eye(3), (n, 3, 3))
+    proxies = [Proxy(f"wall-{i}", "box", tuple(b - a), I, np.broadcast_to((a + b) / 2, (n, 3)),
+                     static=True) for i, (a, b) in enumerate(slabs)]
+    return Body(proxies, np.zeros(3))
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,6 +84,7 @@ class Evaluator:
         self.handles = {h.component: h for h in toy.handles}
         self.p_star = {h.component: h.point for h in toy.handles}
         self.target_handle = np.stack([h.target(toy) for h in toy.handles])
+        self.box_body = box_body(toy)
         self.t_target = np.stack([c.motion.t for c in toy.components])
         self.R_target = np.stack([c.motion.R for c in toy.components])
         self._theta: dict[tuple, np.ndarray] = {}
@@ -93,10 +120,13 @@ class Evaluator:
                         previous.design.axis(p.to_axis) == design.axis(p.to_axis)):
                     same.add(p.name)
         motions: dict[str, HandleMotion] = {}
-        world = previous.world.copy() if previous is not None else CollisionWorld(
-            ignored=self.ignored)
+        if previous is not None:
+            world = previous.world.copy()
+        else:
+            world = CollisionWorld(ignored=self.ignored)
+            world.set(BOX, self.box_body)
         for name in list(world.bodies):
-            if name not in {p.name for p in design.parts}:
+            if name != BOX and name not in {p.name for p in design.parts}:
                 world.remove(name)
         problems: list[str] = []
         excess = 0.0
@@ -110,6 +140,11 @@ class Evaluator:
                     problems.append(f"{p.name}: the handle left the region of {p.drives}")
                     local = np.abs(region.axes @ (point - region.center)) - region.half
                     excess += float(np.linalg.norm(np.maximum(local, 0.0)))
+                off = self.off_parent_axis(p.drives, point)
+                if off > AXIS_TOL:
+                    problems.append(f"{p.name}: {p.drives} is decomposed, so its handle must "
+                                    f"sit on its parent's hinge axis ({off:.2f} mm off)")
+                    excess += off
             if p.name not in same:
                 world.set(p.name, self.body(design, p))
         depths = world.depths(design.merged_pairs)
@@ -124,6 +159,18 @@ class Evaluator:
             problems.append(f"no part drives {', '.join(missing)}")
         terms = self.terms(design, sim, motions, depths, world)
         return Evaluation(design, motions, sim, terms, depths, world, tuple(problems), excess)
+
+    def off_parent_axis(self, component: str, point: np.ndarray) -> float:
+        """Distance (mm) of a decomposed component's handle from its parent's hinge axis: a
+        part driving it from the fixed axle can only follow the turning parent on that axis
+        (paper 5.2: motions along and about one line); 0 when that does not apply."""
+        if component not in self.toy.options.decompose:
+            return 0.0
+        joint = self.toy.component(self.toy.component(component).parent).joint
+        if joint.type != "hinge":
+            return 0.0
+        d = point - joint.origin
+        return float(np.linalg.norm(d - (d @ joint.axis) * joint.axis))
 
     def ik_excess(self, sim: Simulation) -> float:
         """Summed over frames: joint values beyond their limits (rad as mm at the box diagonal)

@@ -13,7 +13,9 @@ from cadtoy.analysis import Analysis, analyze_toy
 from cadtoy.kinematics import decompose, needs_decomposition, slot_drive
 from cadtoy.mechanisms.fitting import FitResult, candidates_for, fit_part
 from cadtoy.spec.model import Handle, Toy
+from cadtoy.synthesis.collision import Body, pair_depth
 from cadtoy.synthesis.design import AxisState, Design, PlacedPart
+from cadtoy.synthesis.evaluate import WALL, box_body
 
 TRAIN_SETBACK = 15.0  # mm from the front hand's hinge back to the gear train's front layer
 TRAIN_FACE = 6.0  # mm face width of a train gear's collision proxy
@@ -77,9 +79,12 @@ def _categories() -> tuple[str, ...]:
 
 def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[str, np.ndarray]],
                rng: np.random.Generator) -> tuple[str, np.ndarray, float, FitResult] | None:
-    """The best feasible (category, target, mount x, fit) over the handle's candidate parts."""
+    """The best (category, target, mount x, fit) over the handle's candidate parts: feasible
+    first, then clear of the box's floor and walls, then the smallest error."""
     theta = axis.angles(toy.times)
     good = 1e-3 * toy.box.diagonal
+    box = box_body(toy)
+    offset = np.array([0.0, axis.y, axis.z])
     best = None
     for category, target in options:
         centre = float(target[:, 0].mean())
@@ -97,10 +102,11 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
                     fit = fit_part(part_type, follower, local, theta, toy.box.size, rng)
                 except ValueError:
                     continue
-                key = (not fit.feasible, fit.rms_mm)
+                clash = pair_depth(Body(fit.part.proxies(theta), offset + [s, 0, 0]), box) > 0
+                key = (not fit.feasible, clash, fit.rms_mm)
                 if best is None or key < best[0]:
                     best = (key, (category, target, s, fit))
-                if fit.feasible and fit.rms_mm <= good:
+                if fit.feasible and not clash and fit.rms_mm <= good:
                     break
     return None if best is None else best[1]
 
@@ -129,8 +135,9 @@ def train_parts(toy: Toy, main: AxisState, rng: np.random.Generator) -> list[Pla
     train = toy.gear_train
     hinge_x = {n: int(np.sign(toy.component(n).joint.axis[0]) or 1) for n, _ in train.driven}
     front = min(toy.component(n).joint.origin[0] for n, _ in train.driven) - TRAIN_SETBACK
-    result = solve_gear_train(train, main.position, int(main.turns), toy.box.min, toy.box.size,
-                              rng, hinge_x=hinge_x, x_front=front)
+    inside = np.array([0.0, WALL, WALL])  # keep the gears off the floor, front and back walls
+    result = solve_gear_train(train, main.position, int(main.turns), toy.box.min + inside,
+                              toy.box.size - 2 * inside, rng, hinge_x=hinge_x, x_front=front)
     if not result.feasible:
         raise ValueError(f"gear_train: no layout found ({'; '.join(result.problems)})")
     origin = np.array([0.0, main.y, main.z])
