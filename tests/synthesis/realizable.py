@@ -11,7 +11,7 @@ import yaml
 from cadtoy.mechanisms.registry import PARTS
 from cadtoy.rigid import RigidMotion
 
-BOX = np.array([240.0, 80.0, 160.0])
+BOX = np.array([240.0, 120.0, 160.0])
 AXIS_Y = BOX[1] / 2
 FRAMES = 40
 
