@@ -19,6 +19,7 @@ from cadtoy.synthesis.evaluate import WALL, box_body
 
 TRAIN_SETBACK = 15.0  # mm from the front hand's hinge back to the gear train's front layer
 TRAIN_FACE = 6.0  # mm face width of a train gear's collision proxy
+CLASH_PENALTY = 0.01  # of the box diagonal, added to the rms of a fit that hits the box
 BELT_END = 6.0  # mm from the end of the shared stretch of two axes to the belt's plane
 MOUNT_SHIFTS = (0.0, -0.1, 0.1, -0.2, 0.2)  # of the box length, tried in this order
 SLOT_DRIVES = {"linear_y": np.array([0.0, 1.0, 0.0]), "linear_z": np.array([0.0, 0.0, 1.0])}
@@ -80,7 +81,8 @@ def _categories() -> tuple[str, ...]:
 def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[str, np.ndarray]],
                rng: np.random.Generator) -> tuple[str, np.ndarray, float, FitResult] | None:
     """The best (category, target, mount x, fit) over the handle's candidate parts: feasible
-    first, then clear of the box's floor and walls, then the smallest error."""
+    first, then the smallest error, a part that hits the box's floor or walls counting as
+    ``CLASH_PENALTY`` of the box diagonal worse (the annealer can often move it clear)."""
     theta = axis.angles(toy.times)
     good = 1e-3 * toy.box.diagonal
     box = box_body(toy)
@@ -103,7 +105,7 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
                 except ValueError:
                     continue
                 clash = pair_depth(Body(fit.part.proxies(theta), offset + [s, 0, 0]), box) > 0
-                key = (not fit.feasible, clash, fit.rms_mm)
+                key = (not fit.feasible, fit.rms_mm + clash * CLASH_PENALTY * toy.box.diagonal)
                 if best is None or key < best[0]:
                     best = (key, (category, target, s, fit))
                 if fit.feasible and not clash and fit.rms_mm <= good:
