@@ -16,10 +16,12 @@ from cadtoy.cad.gears import build_belt, build_gear
 from cadtoy.cad.layout import build_axles, build_top_plate, drill_posts
 from cadtoy.cad.linkages import build_crank_slider, build_quick_return
 from cadtoy.cad.model import Assembly
+from cadtoy.cad.train import build_train
 
 BUILDERS = {"ellipse_cam": build_cam, "snail_cam": build_cam, "double_cam": build_cam,
             "crank_slider": build_crank_slider, "quick_return": build_quick_return,
-            "gear": build_gear, "belt_pulley": build_belt}
+            "gear": build_gear, "belt_pulley": build_belt,
+            "gear_train": build_train}
 CHECK_TOLERANCE = 0.05  # mm, tessellation of the meshes the checks measure
 PREVIEW_TOLERANCE = 0.5  # mm, coarse meshes for the GIF
 TMF_TOLERANCE = 0.02  # mm, toy.3mf meshes (the STLs keep the templates' 0.01)
@@ -27,7 +29,8 @@ TMF_TOLERANCE = 0.02  # mm, toy.3mf meshes (the STLs keep the templates' 0.01)
 
 def _order(parts):
     """Parts in build order: a gear system sharing another's bevel after that one."""
-    first = [p for p in parts if not (p.type == "gear" and p.shares)]
+    first = [p for p in parts if not (p.type == "gear" and p.shares)
+             and not (p.type == "gear_train" and not p.part.gears)]
     return first + [p for p in parts if p not in first]
 
 
@@ -49,14 +52,14 @@ def build_assembly(toy, design, sim, timings: dict | None = None):
     asm = Assembly(frames=toy.frames)
     ctx = Context(toy, design, sim, asm)
     _axle_diameters(ctx)
-    from cadtoy.synthesis.run import ignored_pairs
+    from cadtoy.synthesis.evaluate import ignored_pairs
 
     asm.ignored = {frozenset(p) for p in ignored_pairs(toy, design)} | {
         frozenset(p) for p in design.merged_pairs}
     failed = {}
     for pp in _order(design.parts):
         saved = {k: list(v) for k, v in ctx.gaps.items()}, len(ctx.guides), len(ctx.shafts), \
-            len(ctx.posts), len(asm.probes)
+            len(ctx.posts), len(asm.probes), len(ctx.bores), len(ctx.through_top)
         try:
             if pp.type not in BUILDERS:
                 raise ValueError(f"no CAD builder for part type {pp.type!r} yet")
@@ -67,7 +70,8 @@ def build_assembly(toy, design, sim, timings: dict | None = None):
             asm.solids = [s for s in asm.solids if s.owner != pp.name]
             ctx.gaps = saved[0]
             del ctx.guides[saved[1]:], ctx.shafts[saved[2]:], ctx.posts[saved[3]:]
-            del asm.probes[saved[4]:]
+            del asm.probes[saved[4]:], ctx.bores[saved[5]:], ctx.through_top[saved[6]:]
+            ctx.trains.pop(pp.name, None)
             ctx.outputs.pop(pp.name, None)
             names = {s.name for s in asm.solids}
             ctx.keyed = {a: [k for k in ks if k[2] in names] for a, ks in ctx.keyed.items()}

@@ -124,15 +124,16 @@ def _type_change(proposals: Proposals, design: Design, rng: np.random.Generator
     judged; they are drawn in rounds of ``DELAYED_BATCH`` from the current best and evaluated in
     one batched call, the best improving feasible one kept. They touch one part's handles only
     and count as one iteration."""
-    new = proposals.type_change(design)
-    if new is None:
+    change = proposals.type_change(design)
+    if change is None:
         return None
+    old, new = change
     part = new.part
     theta = design.axis(new.axis).angles(proposals.toy.times)
     target = proposals.target(design, new)
     specs = proposals.specs(part)
     if not specs:
-        return design.with_part(new)
+        return design.with_part(new, old)
     lo, hi = np.array([s.lo for s in specs]), np.array([s.hi for s in specs])
     sigma = proposals.default_sigma(part)
     v = part.vector()
@@ -150,4 +151,4 @@ def _type_change(proposals: Proposals, design: Design, rng: np.random.Generator
             if not moved.violations():
                 part, v, err = moved, V[j], float(E[j])
                 break
-    return design.with_part(new.replace(part=part))
+    return design.with_part(new.replace(part=part), old)

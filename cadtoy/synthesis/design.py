@@ -83,8 +83,10 @@ class Design:
         a = self.axis(p.axis)
         return np.array([p.s, a.y, a.z])
 
-    def with_part(self, new: PlacedPart) -> Design:
-        return Design(self.axes, tuple(new if p.name == new.name else p for p in self.parts))
+    def with_part(self, new: PlacedPart, old: str | None = None) -> Design:
+        """A copy with part ``old`` (default: the one named like ``new``) replaced by ``new``."""
+        old = new.name if old is None else old
+        return Design(self.axes, tuple(new if p.name == old else p for p in self.parts))
 
     def with_axis(self, new: AxisState) -> Design:
         return Design(tuple(new if a.name == new.name else a for a in self.axes), self.parts)

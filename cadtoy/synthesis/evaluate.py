@@ -40,6 +40,20 @@ def box_body(toy: Toy) -> Body:
     return Body(proxies, np.zeros(3))
 
 
+def ignored_pairs(toy: Toy, design: Design) -> frozenset[tuple[str, str]]:
+    """Part pairs whose collisions are ignored: the two parts of a decomposed motion (paper
+    5.2), which share the parent's axis by design, and the outputs of one gear train (coaxial
+    by design; the train's own layout keeps its gears apart)."""
+    by_comp = {p.drives: p.name for p in design.parts if p.drives is not None}
+    train = sorted(p.name for p in design.parts if p.type == "gear_train")
+    pairs = {(a, b) for i, a in enumerate(train) for b in train[i + 1:]}  # one gear train
+    for child in toy.options.decompose:
+        parent = toy.component(child).parent
+        if child in by_comp and parent in by_comp:
+            pairs.add(tuple(sorted((by_comp[child], by_comp[parent]))))
+    return frozenset(pairs)
+
+
 @dataclass(frozen=True, eq=False)
 class Evaluation:
     """One design, simulated and scored. ``motions`` are the handle motions by component;
@@ -147,7 +161,7 @@ class Evaluator:
                     excess += off
             if p.name not in same:
                 world.set(p.name, self.body(design, p))
-        depths = world.depths(design.merged_pairs)
+        depths = world.depths(design.merged_pairs | ignored_pairs(self.toy, design))
         sim = None
         if len(motions) == len(self.handles):
             sim = simulate(self.toy, motions, previous=previous.sim if previous else None)

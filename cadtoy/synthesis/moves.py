@@ -190,9 +190,10 @@ class Proposals:
         return design
 
     # --- topology -------------------------------------------------------------------------
-    def type_change(self, design: Design) -> PlacedPart | None:
+    def type_change(self, design: Design) -> tuple[str, PlacedPart] | None:
         """Replace a part by another type (or follower) that makes the same motion category,
-        fitted afresh (the caller then runs the delayed-rejection shape moves)."""
+        fitted afresh and named by its new type: (the old part's name, the new part). The
+        caller then runs the delayed-rejection shape moves."""
         driving = [p for p in design.parts if self.categories.get(p.drives) in CANDIDATES]
         if not driving:
             return None
@@ -215,7 +216,13 @@ class Proposals:
                 fit = None
             self._fresh[key] = fit.part if fit is not None and fit.feasible else None
         part = self._fresh[key]
-        return None if part is None else p.replace(part=part)
+        if part is None:
+            return None
+        taken = {q.name for q in design.parts}
+        n = 1 + sum(q.type == part_type for q in design.parts)
+        while f"{part_type}-{n}" in taken:
+            n += 1
+        return p.name, p.replace(part=part, name=f"{part_type}-{n}")
 
     def split_or_merge(self, design: Design) -> Design | None:
         """Merge two gear systems on one axis that turn their outputs in opposite directions

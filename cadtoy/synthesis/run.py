@@ -40,20 +40,6 @@ class Synthesis:
         return self.result.best
 
 
-def ignored_pairs(toy: Toy, design) -> frozenset[tuple[str, str]]:
-    """Part pairs whose collisions are ignored: the two parts of a decomposed motion (paper
-    5.2), which share the parent's axis by design, and the outputs of one gear train (coaxial
-    by design; the train's own layout keeps its gears apart)."""
-    by_comp = {p.drives: p.name for p in design.parts if p.drives is not None}
-    train = sorted(p.name for p in design.parts if p.type == "gear_train")
-    pairs = {(a, b) for i, a in enumerate(train) for b in train[i + 1:]}  # one gear train
-    for child in toy.options.decompose:
-        parent = toy.component(child).parent
-        if child in by_comp and parent in by_comp:
-            pairs.add(tuple(sorted((by_comp[child], by_comp[parent]))))
-    return frozenset(pairs)
-
-
 def synthesize(toy: Toy, seed: int, iterations: int, *, constrained: bool = True,
                adaptive: bool = True, progress: bool | None = None,
                previous: Design | None = None) -> Synthesis:
@@ -65,8 +51,7 @@ def synthesize(toy: Toy, seed: int, iterations: int, *, constrained: bool = True
     if previous is not None:
         init = keep_previous(init, previous, KEEP_TOLERANCE * init.toy.box.diagonal)
     toy = init.toy
-    evaluator = Evaluator(toy, {a.name: a.position for a in init.design.axes},
-                          ignored_pairs(toy, init.design))
+    evaluator = Evaluator(toy, {a.name: a.position for a in init.design.axes})
     slots = {c: t for c, t in init.targets.items()
              if next(h for h in toy.handles if h.component == c).connection == "slotted"}
     proposals = Proposals(toy, init.categories, slots, rng, constrained=constrained)
