@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cadtoy.synthesis.design import Design
-from cadtoy.synthesis.evaluate import Evaluation, Evaluator
+from cadtoy.synthesis.evaluate import BOX, Evaluation, Evaluator
 from cadtoy.synthesis.moves import Proposals
 
 T0 = 10.0
@@ -85,14 +85,19 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
             T *= COOLING
             proposals.adapt()
         kind = rng.choice(3, p=MOVE_ODDS)
+        # while escaping, half the shape and layout moves go to the colliding parts
+        focus = [] if hard else sorted({n for pair in cur.depths for n in pair} - {BOX})
         if kind == 0:
             driving = [p for p in cur.design.parts if p.drives is not None]
-            p = driving[int(rng.integers(len(driving)))]
+            hot = [p for p in driving if p.name in focus]
+            pool = hot if hot and rng.random() < 0.5 else driving
+            p = pool[int(rng.integers(len(pool)))]
             new_part = proposals.shape(cur.design, p)
             design = None if new_part is None else cur.design.with_part(new_part)
         elif kind == 1:
             design = proposals.layout(cur.design, {n: b.swept[:, 0]
-                                                   for n, b in cur.world.bodies.items()})
+                                                   for n, b in cur.world.bodies.items()},
+                                      focus if rng.random() < 0.5 else None)
         elif rng.random() < 0.5:
             design = _type_change(proposals, cur.design, rng)
         else:

@@ -163,9 +163,11 @@ class Proposals:
         self.history.clear()
 
     # --- layout ---------------------------------------------------------------------------
-    def layout(self, design: Design, extents: dict[str, np.ndarray]) -> Design | None:
+    def layout(self, design: Design, extents: dict[str, np.ndarray],
+               focus: list[str] | None = None) -> Design | None:
         """Slide one axis in yz, or one part along its axis (equal odds); ``extents`` gives each
-        part's current (lo, hi) x extent, world, mm."""
+        part's current (lo, hi) x extent, world, mm; the part is drawn from ``focus`` (the
+        colliding ones, while escaping a collision) when given."""
         step = LENGTH_STEP * self.diag
         lo, hi = self.toy.box.min, self.toy.box.max
         if self.rng.random() < 0.5:
@@ -177,7 +179,8 @@ class Proposals:
                 return None
             return rebelt(design.with_axis(dataclasses.replace(a, y=float(y), z=float(z))),
                           a.name)
-        p = design.parts[int(self.rng.integers(len(design.parts)))]
+        pool = [q for q in design.parts if q.name in focus] if focus else list(design.parts)
+        p = pool[int(self.rng.integers(len(pool)))]
         a = design.axis(p.axis)
         ds = float(self.rng.normal(0.0, step))
         lo, hi = extents[p.name] + ds
