@@ -162,26 +162,27 @@ def train_parts(toy: Toy, main: AxisState, rng: np.random.Generator) -> list[Pla
 def keep_previous(init: Initial, previous: Design, tol: float) -> Initial:
     """Motion editing (paper Figure 10): start from a previous design where it still fits. A
     previous part is kept for a handle when it drives the same component from an axis turning at
-    the same speed and its handle follows the new target within ``tol`` mm rms; the others keep
-    their fresh initialisation."""
+    the same speed and, put in place of the fresh one, moves that component within ``tol`` mm
+    rms of its new target (the TOYSPEC measure, through the feature chains)."""
+    from cadtoy.synthesis.evaluate import Evaluator
+
     design = init.design
+    evaluator = Evaluator(init.toy, {a.name: a.position for a in design.axes})
     kept = []
     for p in previous.parts:
         if p.drives is None or p.drives not in init.targets:
             continue
         fresh = next(q for q in design.parts if q.drives == p.drives)
         try:
-            old_axis, new_axis = previous.axis(p.axis), design.axis(fresh.axis)
+            same_speed = previous.axis(p.axis).turns == design.axis(fresh.axis).turns
         except KeyError:
             continue
-        if old_axis.turns != new_axis.turns:
+        if not same_speed:
             continue
-        theta = new_axis.angles(init.toy.times)
-        offset = np.array([p.s, new_axis.y, new_axis.z])
-        err = float(np.sqrt(np.mean(np.sum((p.part.handle(theta) + offset
-                                            - init.targets[p.drives]) ** 2, axis=1))))
-        if err <= tol:
-            design = design.with_part(fresh.replace(part=p.part, s=p.s))
+        trial = design.with_part(fresh.replace(part=p.part, s=p.s))
+        sim = evaluator.evaluate(trial).sim
+        if sim is not None and sim.feasible and sim.errors()[p.drives].rms_error_mm <= tol:
+            design = trial
             kept.append(p.drives)
     note = (f"motion edit: kept the previous parts driving {', '.join(kept)}" if kept
             else "motion edit: no previous part fits the new motions")
