@@ -101,12 +101,37 @@ def build_features(ctx) -> dict:
         ctx.add(name, shape_solid(comp.shape, ctx.note), "feature", comp.name, np.eye(4),
                 pose=pose, colour=FEATURE_COLOURS[i % len(FEATURE_COLOURS)])
         out[comp.name] = name
+    _drill(ctx, out)
     for comp in ctx.toy.components:
         if comp.parent == "base":
             ctx.asm.touch(out[comp.name], "top-plate")
         else:
             ctx.asm.touch(out[comp.name], out[comp.parent])
     return out
+
+
+def _drill(ctx, features: dict) -> None:
+    """Bore the features for the shafts passing through them (``ctx.bores``: world (p0, p1,
+    radius) cylinders along a shaft's axis; a feature turning about that axis, as a hand on
+    its shaft, keeps the hole where it is)."""
+    for fname in features.values():
+        f = ctx.asm.solid(fname)
+        box = f.shape.bounding_box()
+        lo = np.array([box.min.X, box.min.Y, box.min.Z])
+        hi = np.array([box.max.X, box.max.Y, box.max.Z])
+        cuts = []
+        for p0, p1, r, what in ctx.bores:
+            p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+            u = (p1 - p0) / np.linalg.norm(p1 - p0)
+            pad = r * np.sqrt(np.clip(1 - u * u, 0.0, 1.0))  # none along the bore's axis
+            a, b = np.minimum(p0, p1) - pad, np.maximum(p0, p1) + pad
+            if np.all(a < hi) and np.all(b > lo):
+                cuts.append(kernel.cylinder(p0, p1, r))
+                ctx.note(f"{fname}: bored for {what}")
+        if cuts:
+            drilled = f.shape - cuts
+            if drilled.is_valid and drilled.volume > 0:
+                f.shape = drilled
 
 
 def connect(ctx, features: dict) -> None:

@@ -227,6 +227,8 @@ def build_top_plate(ctx, meshes: dict) -> None:
             size = g.size + (pr.hole_clearance if g.kind != "hole" else 0.0)
         cutouts.append(Cutout(g.x, g.z, kind, size))
     guided = {g.solid for g in ctx.guides}
+    sections = {}  # id(cut-out) -> (solid, its swept section points)
+    notches = []
     y_lo, y_hi = ctx.plate_y
     for s in ctx.asm.solids:
         if s.pose is None or s.kind in ("feature", "handle") or s.name in guided or (
@@ -239,6 +241,7 @@ def build_top_plate(ctx, meshes: dict) -> None:
         if pts is None or len(pts) < 3:
             continue
         cutouts.append(_fit_cutout(pts))
+        sections[id(cutouts[-1])] = (s.name, pts)
         ctx.note(f"top plate: a {cutouts[-1].kind} cut-out lets {s.name} through")
     lo, hi = ctx.box_min[[0, 2]], ctx.box_max[[0, 2]]
     kept = []
@@ -246,6 +249,13 @@ def build_top_plate(ctx, meshes: dict) -> None:
         size = c.size if isinstance(c.size, tuple) else (c.size, c.size)
         radius = float(np.hypot(*size)) / 2 + 2 * pr.clearance + 2.4
         edge = min(c.x - lo[0], hi[0] - c.x, c.z - lo[1], hi[1] - c.z) - radius
+        if edge < pr.min_wall and id(c) in sections:  # cut it from the plate after all
+            name, pts = sections[id(c)]
+            g = 2 * pr.clearance
+            notches.append([np.array([pts[:, 0].min() - g, y_lo - 1.0, pts[:, 1].min() - g]),
+                            np.array([pts[:, 0].max() + g, y_hi + 1.0, pts[:, 1].max() + g])])
+            ctx.note(f"top plate: notched (to its edge) where {name} passes")
+            continue
         if edge < pr.min_wall:
             ctx.note(f"top plate: no {c.kind} cut-out at (x={c.x:.1f}, z={c.z:.1f}): it would "
                      "reach the plate's edge (what passes there hits the plate)")
@@ -253,7 +263,37 @@ def build_top_plate(ctx, meshes: dict) -> None:
         kept.append(c)
     plate = TopPlate(ctx.box_min, ctx.box_max - ctx.box_min, t, kept, bushing_length=length,
                      printer=pr)
-    ctx.add("top-plate", plate, "top", "box", np.eye(4), template=plate, wall=plate.wall)
+    top = ctx.add("top-plate", plate, "top", "box", np.eye(4), template=plate, wall=plate.wall)
+    names = {s.name for s in ctx.asm.solids}
+    slots = list(notches)
+    for name in ctx.through_top:  # static supports standing through the plate: slots for them
+        if name not in names:
+            continue
+        box = ctx.asm.solid(name).shape.bounding_box()
+        c = pr.clearance
+        slots.append([np.array([box.min.X - c, y_lo - 1.0, box.min.Z - c]),
+                      np.array([box.max.X + c, y_hi + 1.0, box.max.Z + c])])
+        ctx.note(f"top plate: slotted for {name}, which stands through it")
+    if slots:
+        top.shape = top.shape - [kernel.block(lo, hi) for lo, hi in _bridged(slots, pr)]
+
+
+def _bridged(boxes: list, pr) -> list:
+    """Axis-aligned cutter boxes [lo, hi] with every gap thinner than 2 min_wall between two
+    of them (in x or z, where they face each other) closed, so no sliver of plate is left."""
+    limit = 2 * pr.min_wall
+    for _ in range(3):
+        for a in boxes:
+            for b in boxes:
+                if a is b:
+                    continue
+                for k, o in ((0, 2), (2, 0)):  # gap along k, facing along o
+                    if a[0][o] >= b[1][o] or b[0][o] >= a[1][o]:
+                        continue
+                    gap = b[0][k] - a[1][k]
+                    if 0 <= gap < limit:
+                        a[1][k] = b[0][k] + 1e-3
+    return boxes
 
 
 def _fit_cutout(pts: np.ndarray) -> Cutout:

@@ -35,8 +35,7 @@ def load(mechanism) -> tuple:
     from cadtoy.kinematics import decompose
     from cadtoy.spec import load_toy
     from cadtoy.synthesis import mechanism_file
-    from cadtoy.synthesis.evaluate import Evaluator
-    from cadtoy.synthesis.evaluate import ignored_pairs
+    from cadtoy.synthesis.evaluate import Evaluator, ignored_pairs
 
     mechanism = Path(mechanism)
     design, data = mechanism_file.read(mechanism)
