@@ -81,8 +81,9 @@ def _categories() -> tuple[str, ...]:
 def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[str, np.ndarray]],
                rng: np.random.Generator) -> tuple[str, np.ndarray, float, FitResult] | None:
     """The best (category, target, mount x, fit) over the handle's candidate parts: feasible
-    first, then the smallest error, a part that hits the box's floor or walls counting as
-    ``CLASH_PENALTY`` of the box diagonal worse (the annealer can often move it clear)."""
+    first, then attached inside the handle's region, then the smallest error, a part that hits
+    the box's floor or walls counting as ``CLASH_PENALTY`` of the box diagonal worse (the
+    annealer can often move it clear)."""
     theta = axis.angles(toy.times)
     good = 1e-3 * toy.box.diagonal
     box = box_body(toy)
@@ -104,11 +105,15 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
                     fit = fit_part(part_type, follower, local, theta, toy.box.size, rng)
                 except ValueError:
                     continue
-                clash = pair_depth(Body(fit.part.proxies(theta), offset + [s, 0, 0]), box) > 0
-                key = (not fit.feasible, fit.rms_mm + clash * CLASH_PENALTY * toy.box.diagonal)
+                mount = offset + [s, 0, 0]
+                clash = pair_depth(Body(fit.part.proxies(theta), mount), box) > 0
+                outside = not handle.region.contains(fit.part.handle(theta[:1])[0] + mount,
+                                                     tol=0.01 * toy.box.diagonal)
+                key = (not fit.feasible, outside,
+                       fit.rms_mm + clash * CLASH_PENALTY * toy.box.diagonal)
                 if best is None or key < best[0]:
                     best = (key, (category, target, s, fit))
-                if fit.feasible and not clash and fit.rms_mm <= good:
+                if fit.feasible and not clash and not outside and fit.rms_mm <= good:
                     break
     return None if best is None else best[1]
 
