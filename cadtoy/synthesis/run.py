@@ -143,6 +143,12 @@ def run_synth(toy: Toy, out: Path, seed: int | None, iterations: int | None, no_
     feasible = write_outputs(s, out, no_cad, started)
     for w in s.initial.warnings:
         print(f"warning: {w}", file=sys.stderr)
+    errors = s.best.sim.errors() if s.best.sim is not None else {}
+    worst = max(errors.items(), key=lambda kv: kv[1].rms_error_mm, default=None)
+    parts = ", ".join(p.name for p in s.best.design.parts if p.shares is None)
+    print(f"{out}: {len(s.best.design.parts)} parts ({parts}), {s.best.collisions} collisions"
+          + (f", worst rms error {worst[1].rms_error_mm:.3g} mm ({worst[0]})" if worst else "")
+          + f", {time.perf_counter() - started:.1f} s")
     if not feasible:
         print(f"cadtoy: no feasible design found ({'; '.join(s.best.problems) or 'collisions'});"
               f" the report is in {out}", file=sys.stderr)
