@@ -38,14 +38,17 @@ class Body:
     proxies: list[Proxy]
     offset: np.ndarray
     bounds: np.ndarray = field(init=False)  # (P, N, 2, 3) world AABB per proxy and frame
+    _objects: dict = field(init=False, default_factory=dict)
 
     def __post_init__(self):
         self.bounds = np.stack([_aabb(p) for p in self.proxies]) + self.offset
 
-    @cached_property
-    def objects(self) -> list:
-        """fcl objects, built only for bodies whose bounds meet another's."""
-        return [fcl.CollisionObject(_geometry(p)) for p in self.proxies]
+    def object(self, i: int):
+        """The fcl object of proxy ``i``, built the first time a proxy's bounds meet another's
+        (a convex hull costs a fraction of a millisecond)."""
+        if i not in self._objects:
+            self._objects[i] = fcl.CollisionObject(_geometry(self.proxies[i]))
+        return self._objects[i]
 
     @cached_property
     def swept(self) -> np.ndarray:
@@ -85,7 +88,9 @@ def pair_depth(a: Body, b: Body) -> float:
     for i, pa in enumerate(a.proxies):
         for k, pb in enumerate(b.proxies):
             frames = np.flatnonzero(_overlap(a.bounds[i], b.bounds[k]))
-            oa, ob = a.objects[i], b.objects[k]
+            if not len(frames):
+                continue
+            oa, ob = a.object(i), b.object(k)
             deepest = np.zeros(len(frames))
             for n, j in enumerate(frames):
                 oa.setTransform(fcl.Transform(pa.R[j], pa.t[j] + a.offset))
