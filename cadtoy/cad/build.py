@@ -111,8 +111,10 @@ def build_outputs(toy, design, sim, folder) -> dict:
     stls = export_stls(printable, folder / "stl")
     timings["stl"] = time.perf_counter() - t
     t = time.perf_counter()
-    layout = export_3mf(printable, folder / "toy.3mf", toy.printer, tolerance=TMF_TOLERANCE)
     bed = check_fits_bed(printable, toy.printer)
+    # a part larger than the bed cannot be laid out on it: a slicer refuses the whole plate
+    on_bed = [(n, shape) for n, shape in printable if bed[n]["fits"]]
+    layout = export_3mf(on_bed, folder / "toy.3mf", toy.printer, tolerance=TMF_TOLERANCE)
     timings["3mf"] = time.perf_counter() - t
     t = time.perf_counter()
     coarse = {s.name: kernel.mesh(copy.deepcopy(s.shape), PREVIEW_TOLERANCE, 0.8)
@@ -136,6 +138,7 @@ def build_outputs(toy, design, sim, folder) -> dict:
         "files": ["assembly.step", "toy.3mf", "preview.gif"] + [
             f"stl/{p.name}" for p in stls.values()],
         "bed_layout": {k: layout[k] for k in ("parts", "extent", "fits_bed")},
+        "not_in_3mf": sorted(n for n, _ in printable if not bed[n]["fits"]),
         "checks": checks,
         "notes": list(asm.notes),
         "seconds": {k: round(v, 3) for k, v in timings.items()},
