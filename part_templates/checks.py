@@ -101,7 +101,12 @@ def wall_thickness(shape: Shape, samples: int = 600, seed: int = 0,
     Returns:
         {"min", "p01" (1st percentile)} over the sampled triangles, mm.
     """
-    mesh = to_mesh(shape)
+    return mesh_wall_thickness(to_mesh(shape), samples, seed, cap)
+
+
+def mesh_wall_thickness(mesh, samples: int = 600, seed: int = 0,
+                        cap: float = 6.0) -> dict[str, float]:
+    """``wall_thickness`` of a trimesh mesh: {"min", "p01"} over the sampled triangles, mm."""
     rng = np.random.default_rng(seed)
     faces = np.arange(len(mesh.faces))
     if len(faces) > samples:

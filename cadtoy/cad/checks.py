@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from part_templates.checks import _first_hits
+from part_templates.checks import mesh_wall_thickness
 
 MIN_VOLUME = 0.5  # mm^3: smaller overlaps are tessellation noise
 WALL_TOL = 0.05  # mm
@@ -90,18 +90,11 @@ def interference(asm, meshes: dict, frames: np.ndarray) -> tuple[dict, dict]:
 
 
 def wall_measure(V, F, samples: int = 300, cap: float = 6.0) -> dict:
-    """Shape-diameter thickness of a mesh (see part_templates.checks.wall_thickness)."""
+    """Shape-diameter thickness of a mesh (see part_templates.checks.wall_thickness), mm."""
     import trimesh
 
-    mesh = trimesh.Trimesh(V, F, process=False)
-    rng = np.random.default_rng(0)
-    faces = np.arange(len(mesh.faces))
-    if len(faces) > samples:
-        faces = np.sort(rng.choice(faces, samples, replace=False))
-    normals = mesh.face_normals[faces]
-    origins = mesh.triangles_center[faces] - 1e-4 * normals
-    t = _first_hits(origins, -normals, mesh.triangles, cap) + 1e-4
-    return {"min": round(float(t.min()), 3), "p01": round(float(np.percentile(t, 1)), 3)}
+    t = mesh_wall_thickness(trimesh.Trimesh(V, F, process=False), samples, 0, cap)
+    return {k: round(v, 3) for k, v in t.items()}
 
 
 def run_checks(asm, meshes: dict, stls: dict, printer, bed: dict | None = None) -> dict:
