@@ -10,20 +10,14 @@ import numpy as np
 from cadtoy.analysis.pca import Pca
 from cadtoy.analysis.primitives import Fit
 from cadtoy.analysis.tolerance import DEFAULT, Tolerance
+from cadtoy.mechanisms.fitting import CANDIDATES as PART_OPTIONS
 
-CANDIDATES = MappingProxyType(
-    {
-        "rotary_xz": ("gear",),
-        "rotary_yz": ("crank_slider", "belt_pulley"),
-        "linear_y": ("ellipse_cam", "snail_cam", "double_cam"),
-        "linear_z": ("quick_return",),
-        "oscillating_xy": ("ellipse_cam", "snail_cam"),
-        "oscillating_yz": ("ellipse_cam", "snail_cam", "quick_return"),
-        "elliptical_yz": ("crank_slider",),
-        "helical_y": ("ellipse_cam", "double_cam"),
-    }
-)
-"""Table 1: motion category -> part types that produce it."""
+CANDIDATES = MappingProxyType({
+    category: tuple(dict.fromkeys(part for part, _ in options))
+    for category, options in PART_OPTIONS.items()
+})
+"""Table 1: motion category -> part types that produce it (the part types of the mechanism
+library's (part type, follower) table, in its order)."""
 
 # Per primitive: (category, world axis 0/1/2 = x/y/z) that the primitive's characteristic vector
 # (line direction, plane normal, helix axis) must be parallel to.
