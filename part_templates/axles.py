@@ -1,8 +1,9 @@
 """Axles (round shafts with an optional D-flat), collars that hold parts in place along them,
-and the crank handle that turns the main axle from outside the box.
+couplings that join two axle lengths, and the crank handle that turns the main axle from
+outside the box.
 
-Frames: an axle runs along +Z from z = 0 to ``length``; a collar and the handle's hub turn
-about +Z with their mid-plane at z = 0.
+Frames: an axle runs along +Z from z = 0 to ``length``; a collar, a coupling and the handle's
+hub turn about +Z with their mid-plane at z = 0.
 """
 
 from __future__ import annotations
@@ -25,7 +26,8 @@ class Axle(BasePartObject):
     """A round shaft along +Z with an optional D-flat along its whole length (flat facing +Y).
 
     The flat keys cams, gears and pulleys (their bores carry the matching flat) and lets the
-    axle print lying on it. Axles longer than the bed need a bought rod of the same diameter.
+    axle print lying on it. An axle longer than the bed prints diagonally, or in lengths
+    joined by an ``AxleCoupling`` (or use a bought rod of the same diameter).
 
     Args:
         diameter: shaft diameter, mm.
@@ -83,6 +85,39 @@ class Collar(BasePartObject):
         screw = Pos(0, outer_diameter / 4, 0) * Rot(90, 0, 0) * Cylinder(
             set_screw / 2, outer_diameter / 2 + 1)
         super().__init__(ring - screw)
+
+
+class AxleCoupling(BasePartObject):
+    """A sleeve joining two lengths of a D-flat axle end to end: its D-bore keys both, so they
+    turn as one; it prints standing on an end.
+
+    Args:
+        axle_diameter, axle_flat: the axle (D-flat facing +Y), mm.
+        length: sleeve length (half on each axle end), mm.
+        outer_diameter: mm (default: bore + 4 min_wall).
+        printer: printer profile.
+
+    Attributes:
+        bore_diameter, outer_diameter, length; ``wall``: around the bore, mm.
+    """
+
+    def __init__(self, axle_diameter: float = 6.0, axle_flat: float = 0.5,
+                 length: float = 20.0, outer_diameter: float | None = None,
+                 printer: PrinterLike = DEFAULT_PRINTER):
+        require_positive("AxleCoupling", axle_diameter=axle_diameter, length=length)
+        check_axle("AxleCoupling", axle_diameter, axle_flat)
+        require(length >= 2 * axle_diameter,
+                f"AxleCoupling: length={length!r} grips each axle end too little; pass length "
+                f">= {2 * axle_diameter:g} mm")
+        self.bore_diameter = bore_diameter(axle_diameter, printer)
+        if outer_diameter is None:
+            outer_diameter = self.bore_diameter + 4 * printer.min_wall
+        self.outer_diameter, self.length = outer_diameter, length
+        self.wall = (outer_diameter - self.bore_diameter) / 2
+        check_wall("AxleCoupling", "around the bore", self.wall, printer,
+                   "pass a larger outer_diameter")
+        super().__init__(mount_on_axle(Cylinder(outer_diameter / 2, length), length,
+                                       axle_diameter, axle_flat, 0.0, printer))
 
 
 class CrankHandle(BasePartObject):

@@ -283,3 +283,124 @@ def box_panels(box_min=(0.0, 0.0, 0.0), box_size=(160.0, 80.0, 100.0), thickness
               for side in ("floor", "left", "right", "back", "front")}
     panels["top"] = TopPlate(box_min, box_size, thickness, cutouts, printer=printer)
     return panels
+
+
+# --- panels larger than the bed: pieces joined by dovetails --------------------------------
+
+JOINT_DEPTH = 8.0  # mm, how far a dovetail reaches across its cut
+JOINT_NECK = 10.0  # mm, its width at the cut
+JOINT_HEAD = 14.0  # mm, its width at the far end (wider: the joint locks along the cut)
+
+
+@dataclass(frozen=True)
+class Cut:
+    """A cut across a panel, perpendicular to world ``axis`` (0 x, 1 y, 2 z) at ``at`` mm,
+    with dovetail tabs centred at ``tabs`` (mm along the panel's other in-plane axis). The
+    tabs stand out of the low side (coordinates below ``at``) into the high side."""
+
+    axis: int
+    at: float
+    tabs: tuple[float, ...] = ()
+
+
+def dovetail_line(at: float, tabs, lo: float, hi: float, depth: float = JOINT_DEPTH,
+                  neck: float = JOINT_NECK, head: float = JOINT_HEAD) -> np.ndarray:
+    """(P, 2) polyline (across, along) of a cut at ``at`` from ``lo`` to ``hi`` along it, with
+    a dovetail at each of ``tabs``; the low side is on its left."""
+    pts = [(at, lo)]
+    for t in sorted(tabs):
+        pts += [(at, t - neck / 2), (at + depth, t - head / 2), (at + depth, t + head / 2),
+                (at, t + neck / 2)]
+    pts.append((at, hi))
+    return np.array(pts, float)
+
+
+def offset_line(line: np.ndarray, distance: float) -> np.ndarray:
+    """The polyline (P, 2) moved ``distance`` to its right (the high side), mitred."""
+    d = np.diff(line, axis=0)
+    u = d / np.linalg.norm(d, axis=1, keepdims=True)
+    n = np.column_stack([u[:, 1], -u[:, 0]])  # right-hand normals
+    out = [line[0] + distance * n[0]]
+    for i in range(1, len(line) - 1):
+        p1, p2 = line[i] + distance * n[i - 1], line[i] + distance * n[i]
+        a = np.column_stack([u[i - 1], -u[i]])
+        if abs(np.linalg.det(a)) < 1e-9:
+            out.append(p2)
+            continue
+        s = np.linalg.solve(a, p2 - p1)
+        out.append(p1 + s[0] * u[i - 1])
+    out.append(line[-1] + distance * n[-1])
+    return np.array(out)
+
+
+def _low_side(cut: Cut, other: int, normal: int, lo, hi, distance: float) -> Part:
+    """The prism (through the whole panel) on the low side of ``cut``, its boundary moved
+    ``distance`` toward the high side (negative: away from it)."""
+    from build123d import Face, Vector, Wire, extrude
+
+    pad = 10.0
+    line = dovetail_line(cut.at, cut.tabs, lo[other] - pad, hi[other] + pad)
+    q = offset_line(line, distance)
+    ring = np.vstack([q, [[lo[cut.axis] - pad, hi[other] + pad],
+                          [lo[cut.axis] - pad, lo[other] - pad]]])
+    points = []
+    for s, t in ring:
+        p = np.zeros(3)
+        p[cut.axis], p[other], p[normal] = s, t, lo[normal] - pad
+        points.append(Vector(*p))
+    face = Face(Wire.make_polygon(points, close=True))
+    direction = np.zeros(3)
+    direction[normal] = 1.0
+    return extrude(face, amount=float(hi[normal] - lo[normal]) + 2 * pad,
+                   dir=tuple(direction))
+
+
+def split_panel(panel: Part, cuts, normal: int, printer: PrinterLike = DEFAULT_PRINTER
+                ) -> list[Part]:
+    """A flat panel (a box wall, the floor, the top plate with its tubes) cut into pieces
+    joined by dovetails, in world coordinates.
+
+    Each dovetail is a jigsaw key through the panel's thickness (it prints flat with the
+    piece): ``JOINT_NECK`` wide at the cut, ``JOINT_HEAD`` at its end ``JOINT_DEPTH`` across.
+    Mating faces are ``printer.clearance / 2`` apart (the socket is a clearance wider than
+    its tab); glue the joint.
+
+    Args:
+        panel: the panel, placed.
+        cuts: ``Cut`` records (any of the two in-plane axes; a grid when both are used).
+        normal: the world axis of the panel's thickness.
+        printer: printer profile.
+
+    Returns:
+        The pieces, low to high along the first cut axis (then the second).
+    """
+    cuts = [c if isinstance(c, Cut) else Cut(*c) for c in cuts]
+    box = panel.bounding_box()
+    lo = np.array([box.min.X, box.min.Y, box.min.Z])
+    hi = np.array([box.max.X, box.max.Y, box.max.Z])
+    g = printer.clearance / 4  # each side's boundary moves this far: c / 2 between them
+    axes = sorted({c.axis for c in cuts})
+    require(all(a != normal for a in axes), "split_panel: a cut must cross the panel's plane")
+    cells_per_axis = []
+    for axis in axes:
+        other = 3 - axis - normal
+        line = sorted((c for c in cuts if c.axis == axis), key=lambda c: c.at)
+        cells = []
+        for i in range(len(line) + 1):
+            keep = _low_side(line[i], other, normal, lo, hi, -g) if i < len(line) else None
+            drop = _low_side(line[i - 1], other, normal, lo, hi, g) if i > 0 else None
+            cells.append((keep, drop))
+        cells_per_axis.append(cells)
+    pieces = []
+    combos = [[]]
+    for cells in cells_per_axis:
+        combos = [c + [cell] for c in combos for cell in cells]
+    for combo in combos:
+        piece = panel
+        for keep, drop in combo:
+            if keep is not None:
+                piece = piece & keep
+            if drop is not None:
+                piece = piece - drop
+        pieces.append(Part(piece.wrapped) if not isinstance(piece, Part) else piece)
+    return pieces

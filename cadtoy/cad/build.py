@@ -1,5 +1,6 @@
 """``build_outputs``: a synthesized design -> every solid -> assembly.step, stl/<part>.stl,
-toy.3mf, preview.gif, and the checks (a plain dict for report.json "cad")."""
+toy.3mf and plates/plate-<k>.3mf (every printable solid on bed-sized plates), preview.gif, and
+the checks (a plain dict for report.json "cad")."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from cadtoy.cad.checks import run_checks
 from cadtoy.cad.context import Context
 from cadtoy.cad.features import build_features, channels, connect
 from cadtoy.cad.gears import build_belt, build_gear
-from cadtoy.cad.layout import build_axles, build_top_plate, drill_posts
+from cadtoy.cad.layout import build_axles, build_top_plate, drill_posts, split_panels
 from cadtoy.cad.linkages import build_crank_slider, build_quick_return
 from cadtoy.cad.model import Assembly
 from cadtoy.cad.train import build_train
@@ -25,6 +26,7 @@ BUILDERS = {"ellipse_cam": build_cam, "snail_cam": build_cam, "double_cam": buil
 CHECK_TOLERANCE = 0.05  # mm, tessellation of the meshes the checks measure
 PREVIEW_TOLERANCE = 0.5  # mm, coarse meshes for the GIF
 TMF_TOLERANCE = 0.02  # mm, toy.3mf meshes (the STLs keep the templates' 0.01)
+PLATE_GAP = 6.0  # mm between parts on a plate (PrusaSlicer's arrange distance), and plates
 
 
 def _order(parts):
@@ -89,14 +91,18 @@ def build_assembly(toy, design, sim, timings: dict | None = None):
     build_top_plate(ctx, meshes)
     meshes["top-plate"] = kernel.mesh(asm.solid("top-plate").shape, CHECK_TOLERANCE)
     timings["meshes"] = time.perf_counter() - t
+    t = time.perf_counter()
+    split_panels(ctx, meshes)  # panels larger than the bed -> dovetailed pieces
+    timings["split"] = time.perf_counter() - t
     return asm, ctx, meshes, failed
 
 
 def build_outputs(toy, design, sim, folder) -> dict:
     """See ``cadtoy.cad.build_outputs``."""
+    import shutil
+
     from cadtoy.cad.preview import render
-    from part_templates.checks import check_fits_bed
-    from part_templates.export import export_3mf, export_step, export_stls
+    from part_templates.export import export_plates, export_step, export_stls, lay_flat, mesh_of
 
     start = time.perf_counter()
     timings: dict[str, float] = {}
@@ -107,14 +113,13 @@ def build_outputs(toy, design, sim, folder) -> dict:
     export_step([(s.name, s.colour, s.shape) for s in asm.solids], folder / "assembly.step")
     timings["step"] = time.perf_counter() - t
     t = time.perf_counter()
-    printable = [(s.name, s.shape) for s in asm.printable]
-    stls = export_stls(printable, folder / "stl")
+    flat = [(s.name, lay_flat(s.shape)) for s in asm.printable]  # as printed, once
+    stls = export_stls(flat, folder / "stl", laid=True)
     timings["stl"] = time.perf_counter() - t
     t = time.perf_counter()
-    bed = check_fits_bed(printable, toy.printer)
-    # a part larger than the bed cannot be laid out on it: a slicer refuses the whole plate
-    on_bed = [(n, shape) for n, shape in printable if bed[n]["fits"]]
-    layout = export_3mf(on_bed, folder / "toy.3mf", toy.printer, tolerance=TMF_TOLERANCE)
+    shutil.rmtree(folder / "plates", ignore_errors=True)  # a rebuild may have fewer plates
+    printed = {name: mesh_of(shape, TMF_TOLERANCE) for name, shape in flat}
+    layout = export_plates(printed, folder, toy.printer, PLATE_GAP)
     timings["3mf"] = time.perf_counter() - t
     t = time.perf_counter()
     coarse = {s.name: kernel.mesh(copy.deepcopy(s.shape), PREVIEW_TOLERANCE, 0.8)
@@ -122,7 +127,7 @@ def build_outputs(toy, design, sim, folder) -> dict:
     render(asm, coarse, folder / "preview.gif", ctx.box_min, ctx.box_max)
     timings["preview"] = time.perf_counter() - t
     t = time.perf_counter()
-    checks = run_checks(asm, meshes, stls, toy.printer, bed)
+    checks = run_checks(asm, meshes, stls, toy.printer, layout["fit"])
     timings["checks"] = time.perf_counter() - t
     if failed:
         checks["parts_failed"] = failed
@@ -136,9 +141,14 @@ def build_outputs(toy, design, sim, folder) -> dict:
         "solids": len(asm.solids),
         "printable": len(asm.printable),
         "files": ["assembly.step", "toy.3mf", "preview.gif"] + [
-            f"stl/{p.name}" for p in stls.values()],
-        "bed_layout": {k: layout[k] for k in ("parts", "extent", "fits_bed")},
-        "not_in_3mf": sorted(n for n, _ in printable if not bed[n]["fits"]),
+            p["file"] for p in layout["plates"]] + [f"stl/{p.name}" for p in stls.values()],
+        "plates": layout["plates"],
+        "bed_layout": {"parts": layout["parts"], "plates": len(layout["plates"]),
+                       "bed": list(toy.printer.bed), "gap": PLATE_GAP,
+                       "fits_bed": layout["fits_bed"],
+                       "toy_3mf": "plate k (from 0) is moved along x by k (bed x + gap), "
+                       "PrusaSlicer 2.9's multiple beds; plates/plate-<k>.3mf is one bed each"},
+        "not_in_3mf": layout["left_out"],
         "checks": checks,
         "notes": list(asm.notes),
         "seconds": {k: round(v, 3) for k, v in timings.items()},

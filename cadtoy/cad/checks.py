@@ -2,8 +2,10 @@
 
 - ``valid``: every solid is a valid OCCT solid with positive volume.
 - ``watertight``: every written STL is a closed mesh (trimesh).
-- ``bed``: every printable solid, lying flat, fits the printer's bed (too big: listed; this
-  does not fail the build).
+- ``bed``: every printable solid, lying flat as exported, fits the printer's bed at some
+  rotation about z (``turned``: the parts that fit only off the bed's axes, such as a long
+  axle laid diagonally; ``too_big``: the others, which fail the check). Panels larger than the
+  bed are already cut into dovetailed pieces, and long axles into coupled lengths.
 - ``walls``: the thinnest wall of every printable solid, measured on the mesh (1st percentile
   of the inward ray "shape diameter", as ``part_templates.checks``) and the template's designed
   value, both >= min_wall (- 0.05 mm of tessellation slack).
@@ -97,9 +99,20 @@ def wall_measure(V, F, samples: int = 300, cap: float = 6.0) -> dict:
     return {k: round(v, 3) for k, v in t.items()}
 
 
+def _bed_fit(asm, printer) -> dict:
+    """name -> ``part_templates.export.footprint_fit`` of every printable solid lying flat."""
+    from part_templates.export import footprint_fit, lay_flat, mesh_of
+
+    out = {}
+    for s in asm.printable:
+        V, _ = mesh_of(lay_flat(s.shape), 0.05)
+        out[s.name] = footprint_fit(V, float(np.ptp(V[:, 2])), printer.bed)
+    return out
+
+
 def run_checks(asm, meshes: dict, stls: dict, printer, bed: dict | None = None) -> dict:
     """Every check (module docstring) on a built assembly."""
-    from part_templates.checks import check_fits_bed, check_valid, check_watertight
+    from part_templates.checks import check_valid, check_watertight
 
     out: dict = {}
     failures: list[str] = []
@@ -112,7 +125,7 @@ def run_checks(asm, meshes: dict, stls: dict, printer, bed: dict | None = None) 
         except Exception as exc:  # a check that cannot run is a failed check
             out[key] = {"ok": False, "error": f"{type(exc).__name__}: {exc}"}
         seconds[key] = round(time.perf_counter() - t, 3)
-        if not out[key].get("ok", False) and key != "bed":
+        if not out[key].get("ok", False):
             failures.append(key)
 
     def valid():
@@ -127,11 +140,13 @@ def run_checks(asm, meshes: dict, stls: dict, printer, bed: dict | None = None) 
                 "failed": bad}
 
     def fits():
-        res = bed if bed is not None else check_fits_bed(
-            ((s.name, s.shape) for s in asm.printable), printer)
+        res = bed if bed is not None else _bed_fit(asm, printer)
         big = {k: [round(x, 1) for x in v["size"]] for k, v in res.items() if not v["fits"]}
-        return {"ok": not big, "bed": list(printer.bed), "too_big": big,
-                "note": "parts too big for the bed are listed; the build does not fail"}
+        turned = {k: round(v["angle"], 1) for k, v in res.items()
+                  if v["fits"] and v.get("turned")}
+        missing = sorted(s.name for s in asm.printable if s.name not in res)
+        return {"ok": not big and not missing, "bed": list(printer.bed), "parts": len(res),
+                "too_big": big, "turned": turned, "unchecked": missing}
 
     def walls():
         bad, measured = {}, {}

@@ -11,13 +11,14 @@ from cadtoy.cad import kernel
 from cadtoy.cad.cams import FLAT
 from cadtoy.cad.model import AXLE, frame, rigid
 from part_templates import AuxiliaryWall, BoxWall, Collar, CrankHandle, TopPlate
-from part_templates.axles import Axle
+from part_templates.axles import Axle, AxleCoupling
 from part_templates.box import Cutout
 
 COLLAR_W = 6.0
 BOSS = 3.0
 HANDLE_T = 6.0
 AUX_FOOT = 16.0
+COUPLING_L = 20.0  # mm, a coupling sleeve joining two lengths of an axle
 
 
 def _free(intervals, lo, hi, margin) -> bool:
@@ -93,7 +94,7 @@ def build_axles(ctx) -> list[dict]:
             ok &= _free(keyed, lo, hi, 0.0)
         boss[side] = BOSS if ok and wall_ends[side] else 0.0
     for ax in axles:
-        _axle_solids(ctx, ax, boss)
+        _axle_solids(ctx, ax, boss, aux)
     # walls
     size = bmax - bmin
     for side in ("floor", "left", "right", "back", "front"):
@@ -115,16 +116,86 @@ def _keyed_on(ctx, shaft):
     return out or [(shaft.x0, shaft.x1, shaft.owner)]
 
 
-def _axle_solids(ctx, ax, boss) -> None:
+def _fits_bed(length: float, width: float, height: float, bed) -> bool:
+    """A length x width footprint, ``height`` tall, fits the bed at some rotation about z."""
+    from part_templates.export import footprint_fit
+
+    hull = np.array([[0, 0], [length, 0], [length, width], [0, width]], float)
+    return footprint_fit(hull, height, bed)["fits"]
+
+
+def _coupled(ctx, ax, xa: float, xb: float, busy) -> tuple[list, list]:
+    """An axle stretch [xa, xb] cut into lengths that fit the bed (diagonally if need be),
+    joined by couplings where nothing else sits on the axle: ([(x0, x1)], [coupling x])."""
+    pr, d = ctx.printer, ax["d"]
+    bed = pr.bed
+
+    def fits(a, b):
+        return _fits_bed(b - a, d, d - FLAT, bed)
+
+    if fits(xa, xb):
+        return [(xa, xb)], []
+    half = COUPLING_L / 2 + pr.clearance
+    candidates = [x for x in np.arange(xa + COUPLING_L, xb - COUPLING_L, 0.5)
+                  if _free(busy, x - half, x + half, 0.0) and fits(xa, x - pr.clearance / 2)]
+    both = [x for x in candidates if fits(x + pr.clearance / 2, xb)]
+    if both:
+        xc = min(both, key=lambda x: abs(x - (xa + xb) / 2))
+    elif candidates:
+        xc = max(candidates)
+    else:
+        ctx.note(f"{ax['name']}: longer than the bed, and no free place on it for a coupling; "
+                 "use a bought rod")
+        return [(xa, xb)], []
+    rest, joints = _coupled(ctx, ax, xc + pr.clearance / 2, xb, busy)
+    return [(xa, xc - pr.clearance / 2)] + rest, [float(xc)] + joints
+
+
+def _busy(ctx, ax, boss, aux) -> list[tuple[float, float]]:
+    """x intervals along an axle where a coupling cannot go: parts keyed on it, its supports
+    with their bosses and collars, auxiliary walls and posts it passes through."""
+    pr, t = ctx.printer, ctx.wall_t
+    out = [(lo - pr.clearance, hi + pr.clearance) for lo, hi, *_ in ax["keyed"]]
+    out += [(lo, hi) for lo, hi in ax["gaps"]]
+    reach = BOSS + COLLAR_W + 3 * pr.clearance
+    for side in ("left", "right"):
+        outer, inner, _ = ax["ends"][side]
+        lo, hi = sorted((outer, inner + (reach if side == "left" else -reach)))
+        out.append((lo - t, hi + t))
+    out += [(x - t, x + t) for x, _ in aux]
+    for name in ctx.posts:
+        box = ctx.asm.solid(name).shape.bounding_box()
+        if (box.min.Y - ax["d"] < ax["y"] < box.max.Y + ax["d"]
+                and box.min.Z - ax["d"] < ax["z"] < box.max.Z + ax["d"]):
+            out.append((box.min.X - pr.clearance, box.max.X + pr.clearance))
+    return out
+
+
+def _axle_solids(ctx, ax, boss, aux=()) -> None:
     pr = ctx.printer
+    busy = _busy(ctx, ax, boss, aux)
     name, y, z, d = ax["name"], ax["y"], ax["z"], ax["d"]
     cuts = [(lo, hi) for lo, hi in ax["gaps"] if ax["x0"] < lo < hi < ax["x1"]]
     edges = [ax["x0"]] + [v for c in cuts for v in c] + [ax["x1"]]
-    pieces = list(zip(edges[0::2], edges[1::2], strict=True))
+    pieces, couplings = [], []
+    for xa, xb in zip(edges[0::2], edges[1::2], strict=True):
+        more, joints = _coupled(ctx, ax, xa, xb, busy)
+        pieces += more
+        couplings += joints
     for i, (xa, xb) in enumerate(pieces):
         axle_t = Axle(d, xb - xa, FLAT, pr)
         ctx.add(name if len(pieces) == 1 else f"{name}-{i + 1}", axle_t, "axle", name,
                 rigid(AXLE, (xa, y, z)), template=axle_t, pose=ax["pose"])
+    for k, xc in enumerate(couplings):
+        coupling_t = AxleCoupling(d, FLAT, COUPLING_L, printer=pr)
+        cname = f"{name}-coupling-{k + 1}"
+        ctx.add(cname, coupling_t, "collar", name, rigid(AXLE, (xc, y, z)),
+                template=coupling_t, pose=ax["pose"])
+        for i, (xa, xb) in enumerate(pieces):
+            if xa - 1.0 <= xc + COUPLING_L / 2 and xc - COUPLING_L / 2 <= xb + 1.0:
+                ctx.asm.touch(cname, f"{name}-{i + 1}")
+        ctx.note(f"{name}: longer than the bed even diagonally; printed in lengths joined by "
+                 f"{cname} at x = {xc:.1f}")
     # collars inside the supports
     for side in ("left", "right"):
         inner = ax["ends"][side][1]
@@ -338,4 +409,151 @@ def _slab_section(mesh, pose, y_lo, y_hi):
     return np.concatenate(out)
 
 
-__all__ = ["build_axles", "build_top_plate", "drill_posts"]
+# --- panels larger than the bed ------------------------------------------------------------
+
+SPLIT_MARGIN = 14.0  # mm a panel piece leaves on the bed (the plates keep 6 mm edges)
+TAB_SPACING = 60.0  # mm of cut per dovetail (at least two on a cut)
+TAB_EDGE = 6.0  # mm a dovetail keeps from the panel's edges (where other panels meet it)
+
+
+def _dirty(V, F, normal: int) -> np.ndarray:
+    """(D, 3, 2) world (min, max) boxes of the triangles that are not on the panel's flat
+    faces or its outer edge faces: the walls of holes, slots, tubes, bosses."""
+    T = V[F]
+    n = np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+    flat = np.abs(n[:, normal]) > 0.999
+    lo, hi = V.min(0), V.max(0)
+    edge = np.zeros(len(T), bool)
+    for a in range(3):
+        if a == normal:
+            continue
+        edge |= np.all(np.abs(T[:, :, a] - lo[a]) < 1e-3, axis=1)
+        edge |= np.all(np.abs(T[:, :, a] - hi[a]) < 1e-3, axis=1)
+    keep = ~flat & ~edge
+    return np.stack([T[keep].min(1), T[keep].max(1)], axis=-1)
+
+
+def _covered(intervals, lo: float, hi: float) -> float:
+    """Length of [lo, hi] covered by the union of ``intervals`` (K, 2)."""
+    total, end = 0.0, lo
+    for a, b in sorted((max(a, lo), min(b, hi)) for a, b in intervals if b > lo and a < hi):
+        if b > end:
+            total += b - max(a, end)
+            end = b
+    return total
+
+
+def plan_cuts(V, F, normal: int, bed, printer, extra_dirty=()) -> list:
+    """Where to cut a flat panel (mesh V (N, 3), F (M, 3), world) into pieces that fit the
+    bed: ``Cut`` records across its longer in-plane axis (both axes when neither fits), each
+    placed away from holes, slots and tubes where possible, with dovetails where the panel
+    is plain. Empty when it fits already."""
+    from part_templates.box import JOINT_DEPTH, JOINT_HEAD, Cut
+
+    lo, hi = V.min(0), V.max(0)
+    plane = [a for a in range(3) if a != normal]
+    size = {a: float(hi[a] - lo[a]) for a in plane}
+    small, large = sorted(float(v) for v in bed[:2])
+    first = max(plane, key=lambda a: size[a])
+    second = plane[0] if first == plane[1] else plane[1]
+    if size[second] <= small - SPLIT_MARGIN:
+        limits = {first: large - SPLIT_MARGIN}
+    elif size[second] <= large - SPLIT_MARGIN:
+        limits = {first: small - SPLIT_MARGIN}
+    else:
+        limits = {first: small - SPLIT_MARGIN, second: small - SPLIT_MARGIN}
+    dirty = _dirty(np.asarray(V, float), np.asarray(F), normal)
+    m = printer.min_wall + 1.0
+    plans = {}
+    for axis, usable in limits.items():
+        if size[axis] <= usable:
+            continue
+        other = 3 - axis - normal
+        n = 2
+        while size[axis] > (n - 1) * (usable - JOINT_DEPTH) + usable - 10.0:
+            n += 1
+        cuts, prev = [], float(lo[axis])
+        for k in range(1, n):
+            ideal = lo[axis] + k * (size[axis] + JOINT_DEPTH) / n - JOINT_DEPTH
+            c_lo = hi[axis] - usable - (n - k - 1) * (usable - JOINT_DEPTH)
+            c_hi = prev + usable - JOINT_DEPTH
+            best = None
+            for c in np.arange(np.ceil(c_lo), np.floor(c_hi) + 0.5, 1.0):
+                line = dirty[(dirty[:, axis, 1] > c - m) & (dirty[:, axis, 0] < c + m)]
+                crossed = _covered(line[:, other], lo[other], hi[other])
+                band = dirty[(dirty[:, axis, 1] > c - m)
+                             & (dirty[:, axis, 0] < c + JOINT_DEPTH + m)][:, other]
+                tabs = _tabs(band, float(lo[other]), float(hi[other]), JOINT_HEAD / 2 + m,
+                             extra_dirty)
+                score = (round(crossed, 1), -len(tabs), abs(c - ideal))
+                if best is None or score < best[0]:
+                    best = (score, c, tabs)
+            _, c, tabs = best
+            cuts.append(Cut(axis, float(c), tuple(tabs)))
+            prev = float(c)
+        plans[axis] = cuts
+    return [c for cuts in plans.values() for c in cuts]
+
+
+def _tabs(band, lo: float, hi: float, half: float, extra=()) -> list[float]:
+    """Dovetail centres along a cut from ``lo`` to ``hi``: about one per TAB_SPACING (at least
+    two), each where the band across the cut holds no hole within ``half``."""
+    count = max(2, int((hi - lo) // TAB_SPACING))
+    blocked = np.vstack([np.reshape(band, (-1, 2)), np.reshape(np.asarray(extra, float),
+                                                               (-1, 2))])
+    t = np.arange(lo + TAB_EDGE + half, hi - TAB_EDGE - half + 1e-9, 0.5)
+    hit = (blocked[None, :, 1] > t[:, None] - half) & (blocked[None, :, 0] < t[:, None] + half)
+    free = t[~np.any(hit, axis=1)].tolist()
+    chosen: list[float] = []
+    for j in range(count):
+        ideal = lo + (hi - lo) * (j + 0.5) / count
+        options = [t for t in free if all(abs(t - u) >= 2 * half + 4.0 for u in chosen)]
+        if options:
+            chosen.append(float(min(options, key=lambda t: abs(t - ideal))))
+    return sorted(chosen)
+
+
+def split_panels(ctx, meshes: dict) -> None:
+    """Cut every static panel (walls, floor, top plate, supports) larger than the bed into
+    dovetailed pieces named ``<panel>-1``, ``-2``, ... (``plan_cuts``, ``split_panel``); the
+    pieces take the panel's place in the assembly, its meshes and its touching pairs."""
+    import dataclasses
+
+    from part_templates.box import split_panel
+    from part_templates.export import footprint_fit
+
+    pr, asm = ctx.printer, ctx.asm
+    for s in list(asm.solids):
+        if s.kind not in ("panel", "top", "support") or s.moving or not s.printable or (
+                s.name not in meshes):
+            continue
+        V, F = meshes[s.name]
+        normal = int(np.argmin(np.ptp(V, axis=0)))
+        plane = [a for a in range(3) if a != normal]
+        if footprint_fit(V[:, plane], float(np.ptp(V[:, normal])), pr.bed)["fits"]:
+            continue
+        cuts = plan_cuts(V, F, normal, pr.bed, pr)
+        if not cuts:
+            continue
+        pieces = split_panel(s.shape, cuts, normal, pr)
+        names = [f"{s.name}-{k + 1}" for k in range(len(pieces))]
+        at = asm.solids.index(s)
+        asm.solids[at:at + 1] = [dataclasses.replace(s, name=n, shape=p)
+                                 for n, p in zip(names, pieces, strict=True)]
+        del meshes[s.name]
+        for n, p in zip(names, pieces, strict=True):
+            meshes[n] = kernel.mesh(p, 0.05)
+        for pair in [p for p in asm.touching if s.name in p]:
+            asm.touching.discard(pair)
+            (other,) = pair - {s.name} or {s.name}
+            for n in names:
+                asm.touch(n, other)
+        axis = "xyz"
+        where = ", ".join(f"{axis[c.axis]} = {c.at:.1f} ({len(c.tabs)} dovetails)"
+                          for c in cuts)
+        ctx.note(f"{s.name}: larger than the bed; printed in {len(pieces)} pieces cut at "
+                 f"{where}, glued")
+
+
+__all__ = ["build_axles", "build_top_plate", "drill_posts", "plan_cuts", "split_panels"]

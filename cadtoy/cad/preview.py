@@ -25,7 +25,7 @@ def render(asm, meshes: dict, path: Path, box_min, box_max, frames: int = 16,
     from PIL import Image
 
     items = [(s, meshes[s.name]) for s in asm.solids if s.name in meshes
-             and s.name not in HIDDEN]
+             and s.name not in HIDDEN and s.name.rsplit("-", 1)[0] not in HIDDEN]  # pieces
     instants = np.unique(np.linspace(0, asm.frames, frames, endpoint=False).astype(int))
     lo = np.asarray(box_min, float)
     hi = np.asarray(box_max, float)

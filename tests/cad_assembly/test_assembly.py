@@ -150,7 +150,7 @@ def test_step_keeps_every_part_with_its_label_and_colour(built):
     expected = {f.stem for f in (out / "stl").glob("*.stl")}
     assert expected <= set(solids)
     for label, kind in (("crank_slider-1-rod", "rod"), ("quick_return-2-lever", "lever"),
-                        ("box-left", "panel"), ("top-plate", "top")):
+                        ("box-left", "panel"), ("top-plate-1", "top")):
         rgba = tuple(solids[label].color)
         assert np.allclose(rgba[:3], COLOURS[kind], atol=2e-3), (label, rgba)
         assert solids[label].volume > 0
