@@ -91,9 +91,15 @@ def _translating(ctx, pp, cam) -> None:
     drop = 0.0
     if slotted is not None:  # the rod stops under the component; an arm and a post go round
         drop = slotted["depth"] + pr.clearance + 4.0  # the arm (4 mm) below the component
+        arm_low = ctx.offset(pp)[1] + lift.min() + float(part.rod) - drop - 4.0
         if part.rod - drop < 3.0 + ROD + 1.0:
             ctx.note(f"{pp.name}: {pp.drives} reaches too far below its slot for a post "
                      "beside it; the rod runs up to the slot (the component is carved)")
+            slotted, drop = None, 0.0
+        elif arm_low < ctx.plate_y[1] + pr.clearance:
+            ctx.note(f"{pp.name}: {pp.drives} comes too close to the top plate for an arm "
+                     "under it to a post beside it; the rod runs up to the slot (the "
+                     "component is carved)")
             slotted, drop = None, 0.0
         else:
             ctx.slotted[pp.name] = slotted
@@ -105,7 +111,8 @@ def _translating(ctx, pp, cam) -> None:
         body_top = getattr(template, "fork_top", 0.0)
         rod_kind, rod_size = "square_bushing", template.rod_width
     else:
-        foot = max(2 * (part.face_halfwidth + 2.0), CAM_T + 8.0, ROD + 6.0)
+        foot = max(2 * (part.face_halfwidth + 2.0), CAM_T + 8.0, ROD + 6.0,
+                   2 * (_carried_reach(ctx, pp, cam, lift) + 2.0))
         length = max(rod, 3.0 + ROD + 0.5)
         if length > rod + 1e-9:
             ctx.note(f"{pp.name}: the rod ({rod:.1f} mm) is shorter than a printable "
@@ -206,6 +213,27 @@ def _translating(ctx, pp, cam) -> None:
         ctx.asm.probes.append(Probe("cam_contact", f"{pp.name}: flat face on cam", flat_gap, tol,
                                     "height of the follower's face over the cam's highest "
                                     "point, mm (inf: the contact leaves the face)"))
+
+
+def _carried_reach(ctx, pp, cam, lift) -> float:
+    """How far from a flat face's centre the cam's contact goes over the cycle when the
+    follower rides on a decomposed parent component (docs/decomposition.md): the parent's
+    motion carries the face across the cam (the lazy drawer's seat follower travels with its
+    scaffold along z), so the face must cover the contact line (cam width) wherever the carrier
+    puts it. 0 when the follower is not carried. mm."""
+    carrier = ctx.carrier(pp)
+    if carrier is None:
+        return 0.0
+    off = ctx.offset(pp)
+    frames = np.arange(ctx.n)
+    # the face centre sits at local (0, lift, 0) and rides the carrier too
+    face = np.column_stack([np.zeros_like(lift), lift, np.zeros_like(lift)]) + off
+    centre = np.einsum("nij,nj->ni", carrier[:, :3, :3], face) + carrier[:, :3, 3] - off
+    outline = cam_outline(ctx, pp, cam, frames)
+    k = outline[..., 0].argmax(1)
+    z_at = outline[frames, k, 1]
+    reach = np.hypot(np.abs(centre[:, 0]) + CAM_T / 2, z_at - centre[:, 2])
+    return float(reach.max())
 
 
 def _roller_follower(ctx, pp, radius: float, rod: float):

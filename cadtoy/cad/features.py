@@ -21,13 +21,13 @@ def _moves(motion) -> bool:
 
 def shape_solid(shape, note=None):
     """A build123d solid of a component's frame-0 ``Shape`` (world, mm)."""
-    from build123d import Box, Sphere
+    from build123d import Box
 
     p = shape.params
     if shape.kind == "box":
         return kernel.located(Box(*map(float, p["size"])), _at(p["center"]))
     if shape.kind == "sphere":
-        return kernel.located(Sphere(float(p["radius"])), _at(p["center"]))
+        return kernel.located(closed_sphere(float(p["radius"])), _at(p["center"]))
     if shape.kind == "cylinder":
         c, a, h = (np.asarray(p["center"], float), np.asarray(p["axis"], float),
                    float(p["height"]))
@@ -43,6 +43,18 @@ def shape_solid(shape, note=None):
             note(f"a feature mesh has more than {MAX_TRIANGLES} triangles: its convex hull "
                  "stands in for it")
     return mesh_solid(vertices, faces)
+
+
+def closed_sphere(radius: float):
+    """A sphere that tessellates into a closed mesh with true wall measures: a solid sewn from
+    a 1280-triangle icosphere (vertices on the sphere, faces within 0.4% of the radius of it).
+    OCCT's one-face sphere leaves a sliver open along its seam from pole to pole in the STL
+    (not watertight), and one fused from two hemispheres is watertight but its pole fans
+    mislead the inward-ray wall measure (0.5 mm walls on a 16 mm ball)."""
+    import trimesh
+
+    ico = trimesh.creation.icosphere(subdivisions=3, radius=radius)
+    return mesh_solid(np.asarray(ico.vertices, float), np.asarray(ico.faces, int))
 
 
 def _at(centre):

@@ -18,17 +18,19 @@ from scipy.spatial import ConvexHull
 from cadtoy.cad import kernel
 from cadtoy.cad.cams import FLAT, tolerance
 from cadtoy.cad.model import AXLE, Probe, frame, rigid, rotations, transform, translations
+from cadtoy.mechanisms.base import LINK
 from part_templates import ConnectingRod, CrankDisc, SliderBlock, SliderGuide, SlottedLever
 from part_templates._geometry import bar as flat_bar
 from part_templates._geometry import mount_on_axle, prism, slot
 from part_templates.axles import Axle
 
-WEB_T = 5.0  # crank web thickness, mm
-ROD_T = 4.0  # rod / lever thickness, mm
-PIN = 4.0  # crank and slider pin diameter, mm
-PIVOT = 4.0  # lever pivot pin diameter, mm
-BLOCK = (16.0, 10.0, 10.0)  # slider block length, width, height, mm
-GUIDE_WALL = 2.4
+# the sizes the mechanisms' collision proxies assume (cadtoy.mechanisms.base.LINK)
+WEB_T = LINK.web  # crank web thickness, mm
+ROD_T = LINK.rod  # rod / lever thickness, mm
+PIN = LINK.pin  # crank and slider pin diameter, mm
+PIVOT = LINK.pivot  # lever pivot pin diameter, mm
+BLOCK = LINK.block  # slider block length, width, height, mm
+GUIDE_WALL = LINK.guide_wall
 
 
 def _layout(printer):
@@ -122,7 +124,7 @@ def _slider(ctx, pp, name: str, S: np.ndarray, u: np.ndarray, centre: np.ndarray
     y0 = ctx.floor_y if g.min.Y < ctx.plate_y[0] else ctx.plate_y[1]
     post = ctx.add(f"{pp.name}-guide-post",
                    kernel.block((back, min(y0, g.min.Y), g.min.Z),
-                                (back + 3.0, max(g.max.Y, y0 + 2.0), g.max.Z)),
+                                (back + LINK.back, max(g.max.Y, y0 + 2.0), g.max.Z)),
                    "support", pp.name, np.eye(4), wall=3.0)
     ctx.posts.append(post.name)
     ctx.asm.touch(post.name, guide.name)
@@ -164,12 +166,12 @@ def build_crank_slider(ctx, pp) -> None:
     web1, web2, x_rod, x_web2 = crankshaft(ctx, pp, part.r, part.phase)
     coupler = (part.lam, part.mu) if follower == "coupler" else None
     try:
-        rod_t = ConnectingRod(length=part.l, pin_diameter=PIN, width=8.0, thickness=ROD_T,
-                              coupler=coupler, coupler_hole=3.0, printer=pr)
+        rod_t = ConnectingRod(length=part.l, pin_diameter=PIN, width=LINK.rod_width,
+                              thickness=ROD_T, coupler=coupler, coupler_hole=3.0, printer=pr)
     except ValueError as exc:
         ctx.note(f"{pp.name}: {exc}; the coupler peg is fused onto the plain rod instead")
-        rod_t = ConnectingRod(length=part.l, pin_diameter=PIN, width=8.0, thickness=ROD_T,
-                              printer=pr)
+        rod_t = ConnectingRod(length=part.l, pin_diameter=PIN, width=LINK.rod_width,
+                              thickness=ROD_T, printer=pr)
     D = (slider - pin) / part.l
     rod_place = rigid(t=off) @ _yz_frame(D[0], x_rod, pin[0])
     rod_local = _frame_poses(pin, D, x_rod)
@@ -245,7 +247,7 @@ def build_quick_return(ctx, pp) -> None:
         reach = d + r + slot_w / 2 if guide is None else guide / np.cos(swing) + slot_w / 2
         lever_t = SlottedLever(pivot_distance=d, crank_radius=r, pin_diameter=PIN,
                                pivot_diameter=PIVOT, length=reach + pr.min_wall + 2.0,
-                               width=10.0, thickness=ROD_T, slider_distance=guide,
+                               width=LINK.lever_width, thickness=ROD_T, slider_distance=guide,
                                tip_hole=0.0, printer=pr)
         wall = lever_t.wall
     except ValueError as exc:
@@ -258,31 +260,37 @@ def build_quick_return(ctx, pp) -> None:
     if follower == "lever_tip":  # an arm on the lever to the handle, then a peg to its x
         end_t = transform(np.linalg.inv(lever_place), handle_world)
         shape = shape + kernel.bar((0.0, 0.0, 0.0), (end_t[0], end_t[1], 0.0), 8.0, ROD_T,
-                                   (0, 0, 1), pad=4.0)
+                                   (0, 0, 1), pad=4.0)  # QuickReturn.proxies "arm"
         if abs(end_t[2]) > 1:
             shape = shape + kernel.cylinder((end_t[0], end_t[1], 0.0), end_t, 3.0)
     lever = ctx.add(f"{pp.name}-lever", shape, "lever", pp.name, lever_place,
                     template=lever_t, pose=ctx.world(pp, lever_local), wall=wall)
     ctx.asm.touch(lever.name, web1.name)
-    # the pivot pin through the lever, out past web 2 into a post
+    # the pivot pin through the lever, out past web 2 into a post (beyond the slider's
+    # sleeve and its plate when the post, standing under the pivot, would cross the slider:
+    # the part's proxies assume the same, QuickReturn.post_beyond_guide)
+    post_x = x_web2 + WEB_T / 2 + pr.clearance
+    if follower == "slider_z":
+        S = P + guide * a + (guide * np.tan(psi))[:, None] * v
+        stroke = 2 * abs(guide) * np.tan(swing)
+        block, _, block_place, x_b = _slider(
+            ctx, pp, f"{pp.name}-slider", S, v, P + guide * a, stroke, x_web2 + WEB_T / 2,
+            x_rod - ROD_T / 2 + 0.5, web2.template.reach)
+        ctx.asm.touch(block.name, lever.name)
+        if part.post_beyond_guide():
+            post_x = x_b + (BLOCK[2] + pr.hole_clearance) / 2 + GUIDE_WALL + LINK.back + \
+                pr.clearance
     pin_lo = x_rod - ROD_T / 2 - 1.0
-    pin_hi = x_web2 + WEB_T / 2 + pr.clearance + 6.0
+    pin_hi = post_x + LINK.post_pin
     pin_t = Axle(PIVOT, pin_hi - pin_lo, 0.4, pr)
     pin_s = ctx.add(f"{pp.name}-pivot-pin", pin_t, "pin", pp.name,
                     rigid(t=off) @ frame((0, 0, 1.0), (1.0, 0, 0), (pin_lo, P[0], P[1])),
                     template=pin_t)
     ctx.asm.touch(pin_s.name, lever.name)
-    post = ctx.post(f"{pp.name}-pivot-post", pp.name,
-                    off + [x_web2 + WEB_T / 2 + pr.clearance, P[0], P[1]], (1.0, 0, 0), 6.0,
-                    PIVOT)
+    post = ctx.post(f"{pp.name}-pivot-post", pp.name, off + [post_x, P[0], P[1]], (1.0, 0, 0),
+                    LINK.post_pin, PIVOT)
     ctx.asm.touch(post.name, pin_s.name)
     if follower == "slider_z":
-        S = P + guide * a + (guide * np.tan(psi))[:, None] * v
-        stroke = 2 * abs(guide) * np.tan(swing)
-        block, _, block_place, _ = _slider(
-            ctx, pp, f"{pp.name}-slider", S, v, P + guide * a, stroke, x_web2 + WEB_T / 2,
-            x_rod - ROD_T / 2 + 0.5, web2.template.reach)
-        ctx.asm.touch(block.name, lever.name)
         # a link out of the sleeve's end (along v), across to the handle, then a peg
         end_t = transform(np.linalg.inv(block_place), handle_world)
         out = (stroke + BLOCK[0]) / 2 + BLOCK[0] / 2 + 4.0
@@ -349,9 +357,11 @@ def _lever_by_hand(d, r, guide, swing, printer):
     crank, slider = _slots(d, r, guide, swing)
     c = printer.clearance
     slot_w = PIN + c
-    lo = min(0.0, slider[0] if slider else 0.0) - 7.0
-    hi = max(crank[1], slider[1] if slider else 0.0) + slot_w / 2 + printer.min_wall + 2.0
-    body = Pos(lo, 0, 0) * flat_bar(hi - lo, 10.0, ROD_T)
+    # the bar's round ends (radius width / 2) round the end holes' centres leave
+    # width / 2 - slot_w / 2 of wall beyond each (QuickReturn.lever_span)
+    lo = min(0.0, slider[0] if slider else 0.0)
+    hi = max(crank[1], slider[1] if slider else 0.0)
+    body = Pos(lo, 0, 0) * flat_bar(hi - lo, LINK.lever_width, ROD_T)
     cuts = [Cylinder((PIVOT + c) / 2, ROD_T + 2),
             slot(crank[1] - crank[0] + c, slot_w, ROD_T + 2, at=((crank[0] + crank[1]) / 2, 0))]
     if slider:

@@ -256,13 +256,15 @@ def _build_gears(ctx, pp) -> None:
 
 
 def _hand_x(ctx, pp) -> tuple[float, float]:
-    """World x extent of the hand's hub: the component's x extent (at most 4 mm) round the
-    part's s."""
+    """World x extent of the hand's hub: at most 4 mm of the component's x extent, round the
+    part's s but always inside the hand (an s near or past the hand's face would leave a
+    hub, and the hand's bore for it, only a sliver thick)."""
     comp = ctx.toy.component(pp.drives)
     v = np.asarray(comp.shape.vertices, float)
     lo, hi = float(v[:, 0].min()), float(v[:, 0].max())
-    s = float(pp.s)
-    return max(lo, s - 2.0), min(hi, s + 2.0)
+    half = min(hi - lo, 4.0) / 2
+    c = float(np.clip(pp.s, lo + half, hi - half))
+    return c - half, c + half
 
 
 def _build_hub(ctx, pp, train) -> None:

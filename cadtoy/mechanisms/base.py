@@ -55,6 +55,57 @@ class Fab:
 
 
 FAB = Fab()
+SETTLE_MARGIN = 2.0  # mm: a margin settle calls comfortable for a part with a free scale
+
+
+@dataclass(frozen=True)
+class Linkage:
+    """What the CAD builds crank-sliders and quick-returns from (``cadtoy/cad/linkages.py``
+    reads these), so that the collision proxies cover the same solids: webs, rod or lever,
+    slider block in its guide sleeve, the sleeve's post and the lever's pivot post, mm. Gaps
+    are the default printer's (``clearance`` 0.3, ``hole_clearance`` 0.2, ``min_wall`` 1.2);
+    the proxies add ``pad`` all round for a printer that needs a little more."""
+
+    web: float = 5.0  # crank web thickness
+    rod: float = 4.0  # connecting rod / slotted lever thickness
+    rod_width: float = 8.0  # connecting rod width
+    lever_width: float = 10.0  # slotted lever width
+    pin: float = 4.0  # crank and slider pin diameter
+    pivot: float = 4.0  # lever pivot pin diameter
+    block: tuple[float, float, float] = (16.0, 10.0, 10.0)  # slider block along, across, x
+    guide_wall: float = 2.4  # slider sleeve wall
+    gap: float = 0.3  # printer clearance between moving solids
+    hole: float = 0.2  # printer hole clearance
+    wall: float = 1.2  # printer minimum wall
+    post_margin: float = 5.0  # material of a pivot post around its pin
+    post_pin: float = 6.0  # pivot pin length in its post
+    back: float = 3.0  # thickness of the plate holding a slider sleeve
+    link: float = 6.0  # section of a slider's link to its handle
+    peg: float = 3.0  # radius of a peg out to the handle's x
+    pad: float = 0.5  # proxies' extra size all round
+    top: float = 3.0  # top plate thickness (a slider's sleeve stays under it)
+
+    @property
+    def x_rod(self) -> float:
+        """Local x of the rod / lever mid-plane (web 1 at x = 0)."""
+        return self.web / 2 + self.gap + self.rod / 2
+
+    @property
+    def x_web2(self) -> float:
+        """Local x of the second crank web's mid-plane."""
+        return self.x_rod + self.rod / 2 + self.gap + self.web / 2
+
+    @property
+    def sleeve(self) -> float:
+        """Half the slider sleeve's outer section (across the guide and along x)."""
+        return (self.block[2] + self.hole) / 2 + self.guide_wall
+
+    def web2_reach(self, r: float) -> float:
+        """Farthest point of the second web from the axle (it wraps the crank pin)."""
+        return r + (self.pin + self.hole) / 2 + self.wall
+
+
+LINK = Linkage()
 
 
 def undercut_free(teeth: int, shift: float = 0.0) -> bool:
@@ -189,8 +240,16 @@ class Part:
         V = V[((V >= lo) & (V <= hi)).all(1)]
         if not len(V):
             return self
-        m = np.column_stack(list(self._margins(self.batch(V)).values()))
-        return self.with_vector(V[int(np.argmax(np.nan_to_num(m, nan=-1e9).min(1)))])
+        m = np.nan_to_num(np.column_stack(list(self._margins(self.batch(V)).values())),
+                          nan=-1e9).min(1)
+        if self.COMPACT is not None:  # the smallest part with a comfortable margin
+            ok = np.flatnonzero(m >= SETTLE_MARGIN)
+            if len(ok):
+                k = self.names().index(self.COMPACT)
+                return self.with_vector(V[ok[int(np.argmin(V[ok, k]))]])
+        return self.with_vector(V[int(np.argmax(m))])
+
+    COMPACT: ClassVar[str | None] = None  # settle: minimise this field (a free scale)
 
     def _free_grid(self, box: np.ndarray, keep: set) -> np.ndarray | None:
         """(B, P) vectors with the same motion as this part's, or None when nothing is free."""

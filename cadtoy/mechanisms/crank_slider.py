@@ -20,7 +20,7 @@ import numpy as np
 
 from cadtoy.mechanisms import primitives as prim
 from cadtoy.mechanisms import proxies as px
-from cadtoy.mechanisms.base import FAB, ParamSpec, Part, wrap
+from cadtoy.mechanisms.base import FAB, LINK, ParamSpec, Part, wrap
 
 OUTPUT_PARAMS = {"pin": (), "slider": ("ext",), "coupler": ("lam", "mu")}
 
@@ -112,30 +112,47 @@ class CrankSlider(Part):
         return float(s.min()), float(s.max())
 
     def proxies(self, theta):
+        """The solids ``cadtoy/cad/linkages.py`` builds (``LINK`` sizes): web 1 (the crank
+        disc), and for the slider and coupler the rod, web 2, the slider block with its pin in
+        the guide sleeve, the sleeve's post down past the part's lowest point (it stands on the
+        floor in CAD), and the link or peg out to the handle."""
         theta = np.asarray(theta, float)
         n = len(theta)
+        L, pad = LINK, LINK.pad
         pin, slider, u = (a[0] for a in self._linkage(self.batch(), theta))
+        u = u[0]
+
         def at(yz, x):
             return np.column_stack([np.full(len(yz), x), yz])
 
-        x_rod = FAB.plate
-        out = [px.cylinder("crank", [0, 0, 0], [1, 0, 0], self.r + FAB.hub, FAB.plate, n),
-               px.segment_box("rod", at(pin, x_rod), at(slider, x_rod), [1, 0, 0], FAB.bar,
-                              FAB.plate, pad=FAB.hub)]
-        lo, hi = self.stroke
-        uu = np.array([0.0, *u[0]])
-        nn = np.array([0.0, -u[0, 1], u[0, 0]])
-        g0 = self.e * nn + lo * uu + [x_rod, 0, 0]
-        g1 = self.e * nn + hi * uu + [x_rod, 0, 0]
-        out.append(px.segment_box("guide", np.tile(g0, (n, 1)), np.tile(g1, (n, 1)), nn,
-                                  FAB.bar, FAB.plate + 2 * FAB.clearance, pad=FAB.bar))
         end = self.handle(theta)
-        if self.follower == "slider":
-            out.append(px.segment_box("link", at(slider, x_rod), end, [1, 0, 0], FAB.bar,
-                                      FAB.bar))
-        elif np.abs(end[:, 0] - x_rod).max() > FAB.bar:
-            out.append(px.segment_box("peg", np.column_stack([np.full(n, x_rod), end[:, 1:]]),
-                                      end, [0, 1, 0], FAB.bar, FAB.bar))
+        if self.follower == "pin":  # a crank disc whose pin reaches out to the handle's x
+            lo = L.web / 2
+            hi = lo + max(float(self.ox) - lo, 6.0)
+            peg = np.column_stack([np.full(n, (lo + hi) / 2), end[:, 1:]])
+            return [px.cylinder("crank", [0, 0, 0], [1, 0, 0], self.r + FAB.hub,
+                                L.web + 2 * pad, n),
+                    px.moving_cylinder("pin", peg, [1, 0, 0], L.pin / 2 + pad,
+                                       hi - lo + 2 * pad)]
+        x_rod = L.x_rod
+        out = [crankshaft(self.r, n),
+               px.segment_box("rod", at(pin, x_rod), at(slider, x_rod), [1, 0, 0],
+                              L.rod_width + 2 * pad, L.rod + 2 * pad,
+                              pad=L.rod_width / 2 + pad)]
+        lo, hi = self.stroke
+        nrm = np.array([-u[1], u[0]])
+        centre = self.e * nrm + (lo + hi) / 2 * u
+        x_b = sleeve_x(x_rod + L.rod / 2, centre, u, hi - lo, L.web2_reach(self.r))
+        low = lowest(out)
+        out += slider_proxies(slider, u, centre, hi - lo, x_b, x_rod - L.rod / 2 + 0.5, low)
+        if self.follower == "slider":  # a link along the guide out to the handle, a peg
+            if abs(self.ext) > 1e-6:
+                out.append(px.segment_box("link", at(slider, x_b), at(end[:, 1:], x_b),
+                                          [1, 0, 0], L.link + 2 * pad, L.link + 2 * pad,
+                                          pad=3.0 + pad))
+            out += peg_proxies(end, x_b)
+        else:  # the coupler's peg from the rod out to the handle's x
+            out += peg_proxies(end, x_rod, 1.5)
         return out
 
     @classmethod
@@ -215,3 +232,72 @@ def _guess_coupler(target, theta, x) -> list[CrankSlider]:
     return [CrankSlider(follower="coupler", r=r, l=l, e=float(e),
                         guide=float(np.arctan2(u[1], u[0])), phase=float(wrap(phase)), ox=x,
                         lam=float(rho * ck / l), mu=float(rho * sk))]
+
+
+def sleeve_x(x_lo: float, centre: np.ndarray, u: np.ndarray, stroke: float,
+             avoid: float) -> float:
+    """Local x of a slider sleeve's mid-plane, as ``cadtoy/cad/linkages.py`` places it: just
+    beyond ``x_lo``, and beyond the second web when the sleeve comes within ``avoid`` (the
+    web's reach) of the axis. ``centre`` (2,) the sleeve's centre and ``u`` (2,) its
+    direction in yz, ``stroke`` the block's travel, mm."""
+    L = LINK
+    nrm = np.array([-u[1], u[0]])
+    du = max(abs(float(centre @ u)) - (stroke + L.block[0]) / 2, 0.0)
+    dn = max(abs(float(centre @ nrm)) - L.sleeve, 0.0)
+    x_b = x_lo + L.gap + L.sleeve
+    if np.hypot(du, dn) < avoid + L.gap:
+        x_b = max(x_b, L.x_web2 + L.web / 2 + L.gap + L.sleeve)
+    return x_b
+
+
+def _box_along(u: np.ndarray, n: int) -> np.ndarray:
+    """(n, 3, 3) the rotation whose box axes are x, the yz direction u (2,) and its normal."""
+    R = np.array([[1.0, 0, 0], [0, u[0], -u[1]], [0, u[1], u[0]]])
+    return np.broadcast_to(R, (n, 3, 3))
+
+
+def crankshaft(r: float, n: int) -> px.Proxy:
+    """Both crank webs (x = 0 and ``LINK.x_web2``) as one turning cylinder; the rod or lever
+    between them is the part's own business."""
+    L, pad = LINK, LINK.pad
+    x0, x1 = -L.web / 2 - pad, L.x_web2 + L.web / 2 + pad
+    return px.cylinder("crank", [(x0 + x1) / 2, 0, 0], [1, 0, 0],
+                       max(r + FAB.hub, L.web2_reach(r)) + pad, x1 - x0, n)
+
+
+def slider_proxies(S: np.ndarray, u: np.ndarray, centre: np.ndarray, stroke: float,
+                   x_b: float, pin_tip: float, low: float) -> list[px.Proxy]:
+    """The slider block at S (N, 2) with its pin reaching back (-x) to ``pin_tip`` (one box),
+    and its guide sleeve (``stroke`` + block long) centred at ``centre`` (2,) along u (2,),
+    at x_b, with the plate behind it (+x) that stands on the floor in CAD: the floor is not
+    the part's to know, so sleeve and plate are one box from the sleeve's top down to
+    ``low`` (the part's lowest point), keeping the space under the sleeve to the part."""
+    L, pad = LINK, LINK.pad
+    n = len(S)
+    nrm = np.array([-u[1], u[0]])
+    half = np.abs(u) * (stroke + L.block[0]) / 2 + np.abs(nrm) * L.sleeve  # (y, z) AABB
+    lo = np.array([x_b - L.sleeve - pad, min(low, centre[0] - half[0] - pad),
+                   centre[1] - half[1] - pad])
+    hi = np.array([x_b + L.sleeve + L.back + pad, centre[0] + half[0] + pad,
+                   centre[1] + half[1] + pad])
+    guide = px.Proxy("guide", "box", tuple(hi - lo), np.broadcast_to(np.eye(3), (n, 3, 3)),
+                     np.broadcast_to((lo + hi) / 2, (n, 3)), static=True)
+    x0, x1 = min(pin_tip, x_b - L.block[2] / 2) - pad, x_b + L.block[2] / 2 + pad
+    block = px.Proxy("slider", "box", (x1 - x0, L.block[0] + 2 * pad, L.block[1] + 2 * pad),
+                     _box_along(u, n), np.column_stack([np.full(n, (x0 + x1) / 2), S]))
+    return [guide, block]
+
+
+def peg_proxies(end: np.ndarray, x_from: float, radius: float = LINK.peg) -> list[px.Proxy]:
+    """A peg along x from ``x_from`` to the handle ``end`` (N, 3), when they are apart."""
+    length = float(np.abs(end[:, 0] - x_from).max())
+    if length <= 1.0:
+        return []
+    mid = np.column_stack([(end[:, 0] + x_from) / 2, end[:, 1:]])
+    return [px.moving_cylinder("peg", mid, [1, 0, 0], radius + LINK.pad,
+                               length + 2 * LINK.pad)]
+
+
+def lowest(proxies: list[px.Proxy]) -> float:
+    """The lowest local y any of ``proxies`` reaches over the frames, mm."""
+    return float(min(p.aabb()[:, 0, 1].min() for p in proxies))

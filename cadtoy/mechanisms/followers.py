@@ -37,6 +37,10 @@ FOLLOWER_PARAMS = {
 }
 GRID = np.linspace(0.0, 2 * np.pi, 120, endpoint=False)  # cam angles where margins are checked
 TRANSLATING_PRESSURE = 30.0  # degrees
+# shortest printed translating followers (cadtoy/cad/cams.py): a roller's fork above its
+# centre (clearance 0.3 + cheek 2.4) and one rod width, mm; a flat foot (3) and a rod width
+ROLLER_FORK = 0.3 + 2.4 + FAB.bar + 0.1
+FLAT_ROD = 3.0 + FAB.bar + 0.5
 ROCKER_PRESSURE = 35.0
 
 
@@ -199,10 +203,17 @@ class Cam(Part):
         "spin_teeth": "spin_teeth = {p.spin_teeth} would be undercut: use >= 18 teeth",
         "spin_clear": "the rod's bevel gear (pitch radius {p.spin_radii[0]:.1f} mm above the "
         "axis) is {m:.1f} mm too low over the cam: raise spin_module or spin_teeth[0]",
+        "rod_length": "the rod ({p.rod:.1f} mm from the contact to the handle) is {m:.1f} mm "
+        "shorter than a printed follower (a roller's fork or a flat foot, then some rod): "
+        "lower the axis or raise the handle",
     }
 
     def _follower_margins(self, p) -> dict[str, np.ndarray]:
         f, out = self.follower, {}
+        if f == "translating_roller":  # the fork round the roller, then the rod (cadtoy/cad)
+            out["rod_length"] = (p["rod"] - p["roller"] - ROLLER_FORK)[:, 0]
+        elif f in ("translating_flat", "helical"):
+            out["rod_length"] = p["rod"][:, 0] - FLAT_ROD
         if f.startswith("rocker"):
             lam = self._lever_slope(p, GRID + p["phase"])
             out["lever_slope"] = ROCKER_PRESSURE - np.degrees(np.abs(lam).max(1))

@@ -20,7 +20,14 @@ import numpy as np
 
 from cadtoy.mechanisms import primitives as prim
 from cadtoy.mechanisms import proxies as px
-from cadtoy.mechanisms.base import FAB, ParamSpec, Part, wrap
+from cadtoy.mechanisms.base import FAB, LINK, ParamSpec, Part, wrap
+from cadtoy.mechanisms.crank_slider import (
+    crankshaft,
+    lowest,
+    peg_proxies,
+    sleeve_x,
+    slider_proxies,
+)
 
 OUTPUT_PARAMS = {"lever_tip": ("arm", "arm_angle"), "slider_z": ("guide", "ext", "lat")}
 
@@ -31,6 +38,8 @@ class QuickReturn(Part):
 
     TYPE: ClassVar[str] = "quick_return"
     FOLLOWERS: ClassVar[tuple[str, ...]] = ("lever_tip", "slider_z")
+
+    COMPACT: ClassVar[str | None] = "r"  # a larger scale only moves the pivot and slider out
 
     follower: str = "slider_z"
     r: float = 15.0
@@ -49,6 +58,11 @@ class QuickReturn(Part):
         "circle r = {p.r:.1f} mm (it needs d >= r + 6): move the pivot out or shorten r",
         "guide": "the slider guide crosses the crank circle by {m:.1f} mm: put it farther from "
         "the axis (|guide - d| >= r + 6)",
+        "guide_pivot": "the slider's sleeve covers the lever pivot (|guide| = {p.guide_abs:.1f} "
+        "mm, short by {m:.1f} mm): put the slider farther from the pivot",
+        "sleeve_under_handle": "the slider's sleeve reaches {m:.1f} mm too high: it must stay "
+        "under the top plate, which its link to the handle passes (the handle at or above it): "
+        "lower the axis, or raise the handle over the slider",
     }
 
     def names(self):
@@ -91,10 +105,25 @@ class QuickReturn(Part):
         psi, _, a, _ = self._lever(p, theta)
         return px.rot_x(np.arctan2(a[..., 1], a[..., 0]) + psi)
 
+    @property
+    def guide_abs(self) -> float:
+        return abs(self.guide)
+
     def _margins(self, p):
         out = {"pivot": (p["d"] - p["r"] - FAB.hub - FAB.clearance)[:, 0]}
         if self.follower == "slider_z":
+            L = LINK
             out["guide"] = (np.abs(p["guide"] - p["d"]) - p["r"] - FAB.hub - FAB.clearance)[:, 0]
+            # the pivot pin passes the sleeve's x range (cadtoy/cad/linkages.py)
+            out["guide_pivot"] = (np.abs(p["guide"]) - L.sleeve - L.pivot / 2 - 1.0)[:, 0]
+            # the sleeve stays a plate's thickness (and a gap) under the handle's lowest point
+            b = p["pivot"]
+            a_y, v_y = -np.cos(b), np.sin(b)
+            swing = np.arcsin(np.clip(p["r"] / p["d"], 0.0, 0.999))
+            stroke = 2 * np.abs(p["guide"]) * np.tan(swing)
+            rise = p["ext"] * a_y + p["lat"] * v_y - np.abs(v_y) * stroke / 2
+            half_y = np.abs(v_y) * (stroke + L.block[0]) / 2 + np.abs(a_y) * L.sleeve
+            out["sleeve_under_handle"] = (rise - half_y - L.top - L.gap - L.pad)[:, 0]
         return out
 
     def _free_grid(self, box, keep):
@@ -103,7 +132,7 @@ class QuickReturn(Part):
         if self.follower != "slider_z" or keep & {"r", "d", "ext"}:
             return None
         spec = next(s for s in self._specs(box) if s.name == "r")
-        V = self._grid({"r": np.linspace(spec.lo, spec.hi, 16)})
+        V = self._grid({"r": np.linspace(spec.lo, spec.hi, 64)})
         names = self.names()
         k = V[:, names.index("r")] / self.r
         V[:, names.index("d")] = k * self.d
@@ -126,33 +155,115 @@ class QuickReturn(Part):
         far = abs(self.guide) / np.cos(self.swing) if self.follower == "slider_z" else 0.0
         return self.d - self.r, max(self.d + self.r, far)
 
+    def lever_span(self) -> tuple[float, float]:
+        """(lo, hi) of the printed lever along itself from the pivot, mm, round ends included
+        (``cadtoy/cad/linkages.py``: ``SlottedLever`` when the slider's slot lies beyond the
+        crank's, else the same slots on a bar built by hand, which reaches behind the pivot to
+        a slider there; the bar's round ends, ``lever_width`` / 2 round the end holes' centres,
+        leave 2.9 mm round each slot end)."""
+        L = LINK
+        d, r, swing = self.d, self.r, self.swing
+        slot_w = L.pin + L.gap
+        half = L.lever_width / 2
+        if self.follower == "slider_z":
+            g = self.guide
+            ends = (g, g / np.cos(swing))
+            if g > d and g - slot_w / 2 >= d + r + slot_w / 2 + L.wall:  # SlottedLever
+                return -half, max(ends) + slot_w / 2 + L.wall + 2.0 + half
+            return min(0.0, min(ends)) - half, max(d + r, max(ends)) + half
+        return -half, d + r + slot_w / 2 + L.wall + 2.0 + half
+
+    def _guide_geometry(self):
+        """(P, a, v, centre, stroke) (2,), (2,), (2,), (2,), mm: the pivot, the lever's axis
+        direction toward the crank, the guide's direction, the guide's centre and the
+        slider's travel."""
+        _, P, a, v = self._lever(self.batch(), np.zeros(1))
+        P, a, v = P[0, 0], a[0, 0], v[0, 0]
+        stroke = 2 * abs(self.guide) * np.tan(self.swing)
+        return P, a, v, P + self.guide * a, float(stroke)
+
+    def post_beyond_guide(self) -> bool:
+        """True when the pivot post, standing on the floor under the pivot, would pass
+        through the slider's sleeve or its link (the slider on the far side of the pivot from
+        the axis, between it and the floor): the CAD then puts the post beyond the sleeve's
+        plate along +x, where nothing of the slider is (the pivot pin gets longer)."""
+        if self.follower != "slider_z":
+            return False
+        L = LINK
+        P, a, v, centre, stroke = self._guide_geometry()
+        reach = (stroke + L.block[0]) / 2 + L.block[0] / 2 + 4.0 + L.link  # sleeve and link
+        s, t = np.meshgrid(np.linspace(-reach, reach, 41),
+                           np.linspace(-L.sleeve, L.sleeve, 9))
+        pts = centre + s.reshape(-1, 1) * v + t.reshape(-1, 1) * a
+        room = L.post_margin + L.gap + L.pad
+        return bool(np.any((np.abs(pts[:, 1] - P[1]) <= room)
+                           & (pts[:, 0] <= P[0] + room)))
+
     def proxies(self, theta):
+        """The solids ``cadtoy/cad/linkages.py`` builds (``LINK`` sizes): web 1, the slotted
+        lever, web 2, the pivot post (down past the part's lowest point: it stands on the
+        floor in CAD), and the slider block in its sleeve with the sleeve's post and the link
+        to the handle, or the lever's arm and peg to the handle."""
         theta = np.asarray(theta, float)
         n = len(theta)
-        p = self.batch()
-        psi, P, a, v = (t[0] for t in self._lever(p, theta))
-        ang = np.arctan2(a[0, 1], a[0, 0]) + psi
-        P3 = np.tile([FAB.plate, *P[0]], (n, 1))
-        reach = self.slot_range[1] + FAB.bar
-        tip = P3 + reach * np.column_stack([np.zeros(n), np.cos(ang), np.sin(ang)])
-        out = [px.cylinder("crank", [0, 0, 0], [1, 0, 0], self.r + FAB.hub, FAB.plate, n),
-               px.segment_box("lever", P3, tip, [1, 0, 0], 2 * FAB.bar, FAB.plate,
-                              pad=FAB.hub)]
+        L, pad = LINK, LINK.pad
+        psi, P, a, v = (t[0] for t in self._lever(self.batch(), theta))
+        P, a, v = P[0], a[0], v[0]
+        ang = np.arctan2(a[1], a[0]) + psi
+        dirs = np.column_stack([np.zeros(n), np.cos(ang), np.sin(ang)])
+        x_rod = L.x_rod
+        P3 = np.tile([x_rod, *P], (n, 1))
+        lo, hi = self.lever_span()
+        out = [crankshaft(self.r, n),
+               px.segment_box("lever", P3 + (lo + L.lever_width / 2) * dirs,
+                              P3 + (hi - L.lever_width / 2) * dirs, [1, 0, 0],
+                              L.lever_width + 2 * pad, L.rod + 2 * pad,
+                              pad=L.lever_width / 2 + pad)]
         end = self.handle(theta)
+        post_x = L.x_web2 + L.web / 2 + L.gap
         if self.follower == "slider_z":
-            base = np.array([FAB.plate * 2, *(P[0] + self.guide * a[0])])
-            span = self.guide * np.tan(self.swing) + FAB.bar
-            g = np.array([0.0, *v[0]])
-            out.append(px.segment_box("guide", np.tile(base - span * g, (n, 1)),
-                                      np.tile(base + span * g, (n, 1)), [1, 0, 0], FAB.bar,
-                                      FAB.plate))
-            slider = np.column_stack([np.full(n, FAB.plate * 2), P[0] + self.guide * a[0]
-                                      + (self.guide * np.tan(psi))[:, None] * v[0]])
-            out.append(px.segment_box("link", slider, end, [1, 0, 0], FAB.bar, FAB.bar))
-        else:
-            out.append(px.segment_box("arm", P3 + [self.ox - FAB.plate, 0, 0], end, [1, 0, 0],
-                                      FAB.bar, FAB.bar))
+            _, _, _, centre, stroke = self._guide_geometry()
+            x_b = sleeve_x(L.x_web2 + L.web / 2, centre, v, stroke, L.web2_reach(self.r))
+            S = P + self.guide * a + (self.guide * np.tan(psi))[:, None] * v
+            out += slider_proxies(S, v, centre, stroke, x_b, x_rod - L.rod / 2 + 0.5,
+                                  lowest(out))
+            # the link: out of the sleeve's end along v, along a to the handle's level, back
+            # along v to the handle, then a peg to its x
+            rel = end[0, 1:] - S[0]
+            side = 1.0 if rel @ v >= 0 else -1.0
+            out_v = side * ((stroke + L.block[0]) / 2 + L.block[0] / 2 + 4.0)
+            corner = S + out_v * v
+            turn = corner + (rel @ a) * a
+            def at(yz):
+                return np.column_stack([np.full(n, x_b), yz])
+
+            for k, (p0, p1) in enumerate(((S, corner), (corner, turn), (turn, end[:, 1:]))):
+                if np.linalg.norm(p1[0] - p0[0]) > 1e-6:
+                    out.append(px.segment_box(f"link{k}", at(p0), at(p1), [1, 0, 0],
+                                              L.link + 2 * pad, L.link + 2 * pad,
+                                              pad=3.0 + pad))
+            out += peg_proxies(end, x_b)
+            if self.post_beyond_guide():
+                post_x = x_b + L.sleeve + L.back + L.gap
+        else:  # an arm on the lever to the handle, then a peg to its x
+            out.append(px.segment_box("arm", P3, np.column_stack([np.full(n, x_rod),
+                                                                  end[:, 1:]]), [1, 0, 0],
+                                      8.0 + 2 * pad, L.rod + 2 * pad, pad=4.0 + pad))
+            out += peg_proxies(end, x_rod)
+        out.append(self._pivot_post(post_x, lowest(out), n))
         return out
+
+    def _pivot_post(self, x0: float, low: float, n: int) -> px.Proxy:
+        """The post holding the pivot pin (x from ``x0``): a block round the pin standing on
+        the floor in CAD; here down past the part's lowest point ``low``."""
+        L, pad = LINK, LINK.pad
+        P = self._lever(self.batch(), np.zeros(1))[1][0, 0]
+        m = L.post_margin + pad
+        lo = np.array([x0 - pad, min(low, P[0] - m), P[1] - m])
+        hi = np.array([x0 + L.post_pin + pad, P[0] + m, P[1] + m])
+        return px.Proxy("pivot_post", "box", tuple(hi - lo),
+                        np.broadcast_to(np.eye(3), (n, 3, 3)),
+                        np.broadcast_to((lo + hi) / 2, (n, 3)), static=True)
 
     @classmethod
     def guesses(cls, follower, target, theta, box_size):
@@ -217,4 +328,15 @@ def _guess_slider(target, theta, box) -> list[QuickReturn]:
                            ox=float(target[:, 0].mean()), guide=float(guide),
                            ext=float(along + d - guide), lat=float(lat))
         out.append(part.settle(box))
-    return out
+    # both orientations make the same motion: keep the feasible one whose slider sits lower,
+    # nearer the floor, where the synthesis sees what is in its way (the top plate above is
+    # not a collision body there: rods pass through it) rather than up against the top plate
+    # under the handles
+    def within(q):
+        specs = q.param_specs(box)[:len(q.names())]
+        return all(sp.lo <= v <= sp.hi for sp, v in zip(specs, q.vector(), strict=True))
+
+    ok = [q for q in out if not q.violations() and within(q)]
+    if len(ok) > 1:
+        return [min(ok, key=lambda q: float(q._guide_geometry()[3][0]))]
+    return ok + [q for q in out if q not in ok]

@@ -71,7 +71,7 @@ def test_vector_specs_and_roundtrip(part):
 
 def test_proxies_are_few_posed_per_frame_and_bound_the_handle_region(part):
     proxies = part.proxies(THETA)
-    assert 2 <= len(proxies) <= 7
+    assert 2 <= len(proxies) <= 9
     for p in proxies:
         assert isinstance(p, Proxy) and p.kind in ("box", "cylinder", "convex")
         assert p.R.shape == (50, 3, 3) and p.t.shape == (50, 3)
