@@ -90,13 +90,16 @@ def _translating(ctx, pp, cam) -> None:
     slotted = ctx.slot_side(pp, ROD, -arm) if follower != "helical" else None
     drop = 0.0
     if slotted is not None:  # the rod stops under the component; an arm and a post go round
-        drop = slotted["depth"] + pr.clearance + 4.0  # the arm (4 mm) below the component
+        drop = slotted["depth"] + pr.clearance  # the arm's top (4 mm thick) clears it
         arm_low = ctx.offset(pp)[1] + lift.min() + float(part.rod) - drop - 4.0
+        # a foot rising into the top plate gets the plate cut for the follower's whole sweep
+        # (no guide), so an arm passing the plate there is cut for too
+        through = ctx.offset(pp)[1] + lift.max() + _body_top(part, pr) > ctx.plate_y[0]
         if part.rod - drop < 3.0 + ROD + 1.0:
             ctx.note(f"{pp.name}: {pp.drives} reaches too far below its slot for a post "
                      "beside it; the rod runs up to the slot (the component is carved)")
             slotted, drop = None, 0.0
-        elif arm_low < ctx.plate_y[1] + pr.clearance:
+        elif arm_low < ctx.plate_y[1] + pr.clearance and not through:
             ctx.note(f"{pp.name}: {pp.drives} comes too close to the top plate for an arm "
                      "under it to a post beside it; the rod runs up to the slot (the "
                      "component is carved)")
@@ -213,6 +216,15 @@ def _translating(ctx, pp, cam) -> None:
         ctx.asm.probes.append(Probe("cam_contact", f"{pp.name}: flat face on cam", flat_gap, tol,
                                     "height of the follower's face over the cam's highest "
                                     "point, mm (inf: the contact leaves the face)"))
+
+
+def _body_top(part, printer) -> float:
+    """Height of a translating follower's foot (flat, ``foot_thickness`` 3) or, at least, of
+    its fork or round nose (roller: ``fork_top`` less the contact's depth, >= the radius) over
+    the cam contact, mm."""
+    if part.follower == "translating_roller":
+        return float(part.roller)
+    return 3.0
 
 
 def _carried_reach(ctx, pp, cam, lift) -> float:

@@ -11,6 +11,10 @@ import numpy as np
 from cadtoy.cad.kernel import located
 from cadtoy.cad.model import Assembly, CadSolid, conjugate, from_motion, rotations
 
+# the slotted connector every slotted handle gets (features._slotted): SlottedConnector sizes
+CONNECTOR = {"pin_diameter": 3.0, "width": 8.0, "thickness": 3.0, "mount_length": 10.0,
+             "mount_hole": 3.0}
+
 
 @dataclass
 class Guide:
@@ -42,6 +46,21 @@ class Shaft:
 
 
 @dataclass
+class Peg:
+    """A round peg on a part's output solid (template frame of ``solid``) from ``start`` (3,),
+    inside the solid, to the handle ``end`` (3,), of ``radius``; ``inset``: mm from ``start``
+    to the solid's face along the peg. A translational handle's component only translates
+    while the output turns about the peg (a planar linkage), so ``features.connect`` ends the
+    peg in a bearing block glued to the component instead of carving the component for it."""
+
+    solid: str
+    start: np.ndarray
+    end: np.ndarray
+    radius: float
+    inset: float
+
+
+@dataclass
 class Context:
     toy: object
     design: object
@@ -58,6 +77,7 @@ class Context:
     trains: dict = field(default_factory=dict)  # gear_train part -> its built shafts, plates
     through_top: list = field(default_factory=list)  # static solids the top plate is cut for
     bores: list = field(default_factory=list)  # (p0, p1, radius, solid) holes in the features
+    pegs: dict = field(default_factory=dict)  # part -> Peg for a translational handle
 
     def __post_init__(self):
         self.printer = self.toy.printer
@@ -177,6 +197,9 @@ class Context:
         far = float(max((side * proj).max(), 0.0))
         centre = far + 3.0 + self.printer.clearance + post / 2
         pts = _surface_points(comp.shape.vertices, comp.shape.faces)
+        slot = self.sim.slots.get(pp.drives)
+        if slot is not None:  # the connector on that side reaches below the component too
+            pts = np.concatenate([pts, _connector_points(slot, a, far, self.printer)])
         motion = self.sim.motions[pp.drives]
         corners = [np.asarray(back, float), np.zeros(3), a * (centre + post / 2)]
         reach = post / 2 + self.printer.clearance + 1.0
@@ -190,9 +213,43 @@ class Context:
                 depth = max(depth, float(-q[near, 1].min()))
         return {"axis": a, "far": far, "depth": depth, "post": centre}
 
+    def peg(self, pp, solid: str, shape, start, end, radius: float, inset: float):
+        """``shape`` (template of ``solid``) with a peg of ``radius`` from ``start`` to ``end``
+        (3,) each; for a translational handle the peg is recorded (``Peg``) and built by
+        ``features.connect`` with its bearing on the component, and ``shape`` is returned as
+        it is."""
+        from cadtoy.cad import kernel
+
+        handle = next((h for h in self.toy.handles if h.component == pp.drives), None)
+        if handle is not None and handle.connection == "translational":
+            self.pegs[pp.name] = Peg(solid, np.asarray(start, float), np.asarray(end, float),
+                                     float(radius), float(inset))
+            return shape
+        return shape + kernel.cylinder(start, end, radius)
+
     def bushing_room(self, lows: np.ndarray) -> float:
         """Free height between the top plate and the highest of ``lows`` (N,) world y."""
         return float(self.plate_y[0] - np.max(lows))
+
+
+def _connector_points(slot, a: np.ndarray, far: float, printer) -> np.ndarray:
+    """(P, 3) frame-0 world points on the outline of the slotted connector mounted on the
+    component's side (features._slotted: centred on the slot's middle, ``far`` + its
+    thickness / 2 along ``a``, its X along the slot, mount end on +X)."""
+    c = CONNECTOR
+    d = np.asarray(slot.direction, float)
+    d = d / np.linalg.norm(d)
+    n = np.cross(a, d)
+    centres = max(slot.travel, 0.5) + printer.clearance
+    half = (centres + c["pin_diameter"] + printer.clearance) / 2
+    x0, x1 = -centres / 2 - c["width"] / 2, half + c["mount_length"] + c["width"] / 2
+    centre = np.asarray(slot.point, float) + d * (slot.lo + slot.hi) / 2
+    u = np.linspace(x0, x1, 40)
+    out = []
+    for k in (far, far + c["thickness"]):
+        for v in (-c["width"] / 2, c["width"] / 2):
+            out.append(centre + u[:, None] * d + v * n + k * a)
+    return np.concatenate(out)
 
 
 def _surface_points(vertices: np.ndarray, faces: np.ndarray, count: int = 4000) -> np.ndarray:

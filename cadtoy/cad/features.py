@@ -8,6 +8,7 @@ import numpy as np
 
 from cadtoy.cad import kernel
 from cadtoy.cad.cams import tolerance
+from cadtoy.cad.context import CONNECTOR
 from cadtoy.cad.model import FEATURE_COLOURS, Probe, frame, from_motion, transform
 from part_templates import SlottedConnector
 from part_templates.axles import Axle
@@ -176,6 +177,9 @@ def connect(ctx, features: dict) -> None:
         ctx.asm.probes.append(Probe("handle", f"{pp.name}: handle on {comp}", agree, tol,
                                     "distance between the part's CAD handle and the "
                                     "simulated attachment point on the component, mm"))
+        peg = ctx.pegs.get(pp.name)
+        if peg is not None and peg.solid == solid_name:
+            _peg_bearing(ctx, pp, out, peg, features[comp])
         if handle.connection == "rigid":
             R_sim = motion.R
 
@@ -188,6 +192,100 @@ def connect(ctx, features: dict) -> None:
             ctx.asm.probes.append(Probe("handle", f"{pp.name}: {comp} turns with the part",
                                         turn, 0.5, "angle between the part's output and the "
                                         "component's simulated rotation, degrees"))
+
+
+BEARING = 6.0  # length of a peg's bearing block along the peg, mm
+BEARING_REACH = 6.0  # how far from the bore the block reaches over the component's face, mm
+
+
+def _peg_bearing(ctx, pp, out, peg, fname) -> None:
+    """A translational handle's peg (``ctx.pegs``) turning in a bearing block glued to the
+    component's face nearest the part: the component only translates and the part's output
+    turns about the peg, so the peg ends a clearance short of the component, in a bore
+    (peg + ``clearance``) through a block (the hull of a ``min_wall`` ring round the bore and
+    the component's face within ``BEARING_REACH`` of it, ``BEARING`` long), printed apart and
+    glued on. Carving the component for a peg along its edge leaves slivers; a ring of
+    ``min_wall`` round a peg on a thin component does not fit inside it. Where no block fits
+    (the component reaches the part, or its face does not come near the peg) the peg runs to
+    the handle as before, and the component is carved for it."""
+    import trimesh
+    from build123d import Cylinder
+    from scipy.spatial import ConvexHull
+
+    from cadtoy.cad.context import _surface_points
+    from part_templates._geometry import prism
+
+    pr = ctx.printer
+    p0 = transform(out.place, peg.start)
+    p1 = transform(out.place, peg.end)
+    u = (p1 - p0) / np.linalg.norm(p1 - p0)
+    bore = peg.radius + pr.clearance / 2
+    ring = bore + pr.min_wall + 0.2  # margin over the tessellated wall measure
+    comp = ctx.toy.component(pp.drives)
+    V, F = np.asarray(comp.shape.vertices, float), np.asarray(comp.shape.faces, int)
+    q = _surface_points(V, F) - p0
+    t = q @ u
+    lateral = np.linalg.norm(q - t[:, None] * u, axis=1)
+    near = lateral < ring + BEARING_REACH + 2.0
+    whole = kernel.cylinder(p0, p1, peg.radius)  # the peg as before, to the handle
+    if not near.any():
+        ctx.note(f"{pp.name}: {comp.name} does not come near its peg; the peg runs to the "
+                 "handle")
+        out.shape = out.shape + whole
+        return
+    face = float(t[near].min())
+    length = min(BEARING, face - peg.inset - 2 * pr.clearance)
+    if length < 2.0:
+        ctx.note(f"{pp.name}: no room for a bearing block between the part and {comp.name}; "
+                 "the peg runs to the handle (the component is carved for it)")
+        out.shape = out.shape + whole
+        return
+    e1 = np.cross(u, [1.0, 0, 0]) if abs(u[0]) < 0.9 else np.cross(u, [0, 1.0, 0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(u, e1)
+    # the component's section just inside its face, near the peg's axis
+    mesh = trimesh.Trimesh(V, F, process=False)
+    seg = trimesh.intersections.mesh_plane(mesh, u, p0 + u * (face + 0.3))
+    pts = []
+    for a, b in seg.reshape(-1, 2, 3):
+        k = max(2, int(np.ceil(np.linalg.norm(b - a) / 0.25)) + 1)
+        pts.append(a + np.linspace(0, 1, k)[:, None] * (b - a))
+    pts = np.concatenate(pts) - p0 if pts else np.zeros((0, 3))
+    pts = pts[np.linalg.norm(pts - (pts @ u)[:, None] * u, axis=1) <= ring + BEARING_REACH]
+    if len(pts) < 3:
+        ctx.note(f"{pp.name}: {comp.name}'s face does not come near its peg for a bearing "
+                 "block; the peg runs to the handle (the component is carved for it)")
+        out.shape = out.shape + whole
+        return
+    ang = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    section = np.concatenate([np.column_stack([pts @ e1, pts @ e2]),
+                              ring * np.column_stack([np.cos(ang), np.sin(ang)])])
+    section = section[ConvexHull(section).vertices]
+    body = prism(section, length) - Cylinder(bore, length + 2)
+    centre = p0 + u * (face - length / 2)
+    place = frame(e1, u, centre)
+    m = ctx.sim.motions[comp.name]
+    block = ctx.add(f"{pp.name}-bearing", body, "connector", pp.name, place,
+                    pose=from_motion(m.R, m.t), wall=pr.min_wall)
+    ctx.asm.touch(block.name, fname)
+    ctx.asm.touch(block.name, out.name)
+    out.shape = out.shape + kernel.cylinder(p0, p0 + u * (face - pr.clearance), peg.radius)
+    ctx.note(f"{pp.name}: its peg turns in {block.name}, a bearing block glued on "
+             f"{comp.name}'s face (bore {2 * bore:.1f} mm)")
+    axis_t = transform(np.linalg.inv(out.place), centre)
+    centre_t = np.zeros(3)
+
+    def in_bore(frames):
+        a = out.world(axis_t, frames)
+        b = block.world(centre_t, frames)
+        d = a - b
+        w = np.einsum("fij,j->fi", block.at(frames)[:, :3, :3], u)
+        return np.linalg.norm(d - np.einsum("fi,fi->f", d, w)[:, None] * w, axis=1)
+
+    ctx.asm.probes.append(Probe("pin_in_hole", f"{pp.name}: peg in its bearing on "
+                                f"{comp.name}", in_bore, tolerance(ctx),
+                                "distance between the peg's axis and its bearing's bore "
+                                "axis, mm"))
 
 
 def _slotted(ctx, pp, out, handle_t, features) -> None:
@@ -204,9 +302,8 @@ def _slotted(ctx, pp, out, handle_t, features) -> None:
     axis = np.asarray(chain.joints[0].axis, float)
     axis /= np.linalg.norm(axis)
     d = np.asarray(slot.direction, float)
-    pin_d, thick = 3.0, 3.0  # the pin and the connector's thickness, mm
-    conn_t = SlottedConnector(travel=max(slot.travel, 0.5), pin_diameter=pin_d, width=8.0,
-                              thickness=thick, mount_length=10.0, mount_hole=3.0, printer=pr)
+    pin_d, thick = CONNECTOR["pin_diameter"], CONNECTOR["thickness"]
+    conn_t = SlottedConnector(travel=max(slot.travel, 0.5), printer=pr, **CONNECTOR)
     pin_world = out.world(handle_t, [0])[0]
     around = ctx.slotted.get(pp.name)
     if around is not None:  # mounted on the component's side; the rod's post beside it

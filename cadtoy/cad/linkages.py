@@ -176,11 +176,29 @@ def build_crank_slider(ctx, pp) -> None:
     rod_place = rigid(t=off) @ _yz_frame(D[0], x_rod, pin[0])
     rod_local = _frame_poses(pin, D, x_rod)
     shape = rod_t
+    if rod_t.coupler_point is not None and not 0.0 <= part.lam <= 1.0:
+        # the coupler point lies beyond an eye: the rod is carried on to the coupler arm's
+        # foot (the template's arm stands on the rod's line at lam l), eyes and hole re-cut
+        x_c = float(rod_t.coupler_point[0])
+        x_eye = 0.0 if x_c < 0 else float(part.l)
+        eye = rod_t.eye_diameters[0 if x_c < 0 else 1]
+        ext = Pos(min(x_c, x_eye), 0, 0) * flat_bar(abs(x_c - x_eye), LINK.rod_width, ROD_T)
+        shape = shape + ext - [Pos(x_eye, 0, 0) * Cylinder(eye / 2, ROD_T + 2),
+                               Pos(x_c, rod_t.coupler_point[1], 0) * Cylinder(
+                                   (3.0 + pr.clearance) / 2, ROD_T + 2)]
+        ctx.note(f"{pp.name}: the coupler point lies beyond the rod's "
+                 f"{'crank' if x_c < 0 else 'slider'} eye; the rod is carried on to it")
     handle_world = handle[0] + off
-    if follower == "coupler":  # a peg from the rod's coupler point to the handle's x
-        h_t = transform(np.linalg.inv(rod_place), handle_world)
-        shape = shape + kernel.cylinder((h_t[0], h_t[1], 0.0), h_t, 1.5) if abs(h_t[2]) > 1 \
-            else shape
+    h_t = transform(np.linalg.inv(rod_place), handle_world)
+    if follower == "coupler" and abs(h_t[2]) > 1:
+        # a peg from the rod's coupler point to the handle's x, standing in the coupler hole
+        # (filled, so that the peg is one with the rod)
+        if rod_t.coupler_point is not None:
+            shape = shape + kernel.cylinder((h_t[0], h_t[1], -ROD_T / 2 - 0.01),
+                                            (h_t[0], h_t[1], ROD_T / 2 + 0.01),
+                                            (3.0 + pr.clearance) / 2 + 0.05)
+        shape = ctx.peg(pp, f"{pp.name}-rod", shape, (h_t[0], h_t[1], 0.0), h_t, 1.5,
+                        ROD_T / 2)
     rod = ctx.add(f"{pp.name}-rod", shape, "rod", pp.name, rod_place, template=rod_t,
                   pose=ctx.world(pp, rod_local), wall=rod_t.wall)
     ctx.asm.touch(rod.name, web1.name)
@@ -262,7 +280,8 @@ def build_quick_return(ctx, pp) -> None:
         shape = shape + kernel.bar((0.0, 0.0, 0.0), (end_t[0], end_t[1], 0.0), 8.0, ROD_T,
                                    (0, 0, 1), pad=4.0)  # QuickReturn.proxies "arm"
         if abs(end_t[2]) > 1:
-            shape = shape + kernel.cylinder((end_t[0], end_t[1], 0.0), end_t, 3.0)
+            shape = ctx.peg(pp, f"{pp.name}-lever", shape, (end_t[0], end_t[1], 0.0), end_t,
+                            3.0, ROD_T / 2)
     lever = ctx.add(f"{pp.name}-lever", shape, "lever", pp.name, lever_place,
                     template=lever_t, pose=ctx.world(pp, lever_local), wall=wall)
     ctx.asm.touch(lever.name, web1.name)

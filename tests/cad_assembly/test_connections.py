@@ -1,0 +1,140 @@
+"""How parts connect to thin feature components without carving them to slivers: a coupler peg
+turning in a bearing block glued to a translating pole, and a slotted arm driven by an arm and a
+post beside it (the waving-flag design) rather than a rod running up through it."""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+DATA = Path(__file__).parent / "data"
+
+
+def _kinematics(asm, names=None) -> dict:
+    frames = np.arange(asm.frames)
+    return {p.name: float(np.max(np.abs(p.measure(frames)))) - p.tol for p in asm.probes
+            if names is None or any(n in p.name for n in names)}
+
+
+def _clash(asm, meshes, frames, a: str, b: str) -> float:
+    """Largest intersection volume of solids a and b over ``frames``, mm^3."""
+    from cadtoy.cad.checks import _manifold
+
+    sa, sb = asm.solid(a), asm.solid(b)
+    ma, mb = _manifold(*meshes[a]), _manifold(*meshes[b])
+    worst = 0.0
+    for j in frames:
+        A, B = sa.at([j])[0], sb.at([j])[0]
+        worst = max(worst, (ma.transform(A[:3]) ^ mb.transform(B[:3])).volume())
+    return worst
+
+
+def _walls(asm, names, printer) -> dict:
+    from part_templates.checks import check_walls
+
+    return check_walls([(n, asm.solid(n).shape) for n in names], printer)
+
+
+def _pole_toy(folder: Path):
+    """A crank-slider whose coupler point lies behind the crank eye and 40 mm along x from the
+    rod, driving a thin (5 x 40 x 5) pole by a translational handle at its foot's edge."""
+    from fractions import Fraction
+
+    from cadtoy.mechanisms.registry import PARTS
+    from cadtoy.spec import load_toy
+    from cadtoy.synthesis.design import AxisState, Design, PlacedPart
+    from cadtoy.synthesis.evaluate import Evaluator
+    from tests.synthesis.realizable import AXIS_Y, BOX, FRAMES, part_motion
+
+    part = PARTS["crank_slider"](follower="coupler", r=8.0, l=50.0, e=6.0, guide=0.0,
+                                 lam=-0.5, mu=17.0, ox=-40.0).validate()
+    s, z = 160.0, 80.0
+    points, motion = part_motion(part, s, z, 1, FRAMES)
+    rows = [[*map(float, t), 1.0, 0.0, 0.0, 0.0] for t in points - points[0]]
+    p0 = points[0]
+    spec = {"cadtoy": 1, "name": "pole", "frames": FRAMES,
+            "box": {"min": [0, 0, 0], "size": BOX.tolist()},
+            "components": [{"name": "pole", "parent": "base", "joint": {"type": "free"},
+                            "shape": {"box": {"center": [float(p0[0]) + 1.0,
+                                                         float(p0[1]) + 21.0,
+                                                         float(p0[2]) + 1.0],
+                                              "size": [5, 40, 5]}},
+                            "motion": {"frames": rows}}],
+            "handles": [{"component": "pole", "connection": "translational",
+                         "point": [float(c) for c in p0]}]}
+    path = folder / "pole.yaml"
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    toy = load_toy(path)
+    main = AxisState("axis-1", AXIS_Y, z, 0.0, float(BOX[0]), Fraction(1), True)
+    d = Design((main,), (PlacedPart("crank_slider-1", part, "axis-1", s, drives="pole"),))
+    evaluation = Evaluator(toy, {a.name: a.position for a in d.axes}).evaluate(d)
+    assert evaluation.sim is not None, evaluation.problems
+    return toy, d, evaluation
+
+
+@pytest.mark.slow
+def test_coupler_peg_turns_in_a_bearing_glued_on_a_thin_pole(tmp_path):
+    from cadtoy.cad.build import build_assembly
+
+    toy, d, evaluation = _pole_toy(tmp_path)
+    asm, ctx, meshes, failed = build_assembly(toy, d, evaluation.sim)
+    assert not failed
+    names = {s.name for s in asm.solids}
+    assert "crank_slider-1-bearing" in names, asm.notes
+    assert not [n for n in asm.notes if "carved" in n], asm.notes
+    over = _kinematics(asm, ["crank_slider-1"])
+    assert "crank_slider-1: peg in its bearing on pole" in over
+    assert all(v <= 0 for v in over.values()), over
+    walls = _walls(asm, ["pole", "crank_slider-1-bearing", "crank_slider-1-rod"], toy.printer)
+    assert all(w["ok"] for w in walls.values()), walls
+    # the pole keeps its whole section: nothing was cut from it
+    V, _ = meshes["pole"]
+    assert np.allclose(np.ptp(V, axis=0), [5, 40, 5], atol=1e-3)
+    frames = range(0, toy.frames, 2)
+    for a, b in itertools.combinations(["crank_slider-1-rod", "crank_slider-1-bearing",
+                                        "pole", "crank_slider-1-crank"], 2):
+        assert _clash(asm, meshes, frames, a, b) < 0.05, (a, b)
+
+
+@pytest.mark.slow
+def test_rod_is_one_solid_when_the_coupler_lies_behind_the_crank_eye(tmp_path):
+    from cadtoy.cad.build import build_assembly
+
+    toy, d, evaluation = _pole_toy(tmp_path)
+    asm, ctx, meshes, failed = build_assembly(toy, d, evaluation.sim)
+    rod = asm.solid("crank_slider-1-rod").shape
+    assert len(rod.solids()) == 1
+
+
+@pytest.mark.slow
+def test_waving_flag_arm_is_driven_from_beside_it_not_carved(tmp_path):
+    import json
+
+    from cadtoy.cad import rebuild
+    from cadtoy.cad.build import build_assembly
+
+    data = json.loads((DATA / "waving-flag.mechanism.json").read_text())
+    data["spec_path"] = str(Path(__file__).resolve().parents[2] / "examples" / "waving-flag"
+                            / "toy.yaml")
+    mech = tmp_path / "mechanism.json"
+    mech.write_text(json.dumps(data))
+    toy, d, evaluation = rebuild.load(mech)
+    asm, ctx, meshes, failed = build_assembly(toy, d, evaluation.sim)
+    assert not failed
+    assert "double_cam-1" in ctx.slotted, asm.notes  # the arm-and-post route
+    assert not [n for n in asm.notes if "carved" in n], asm.notes
+    over = _kinematics(asm, ["double_cam-1"])
+    assert "double_cam-1: pin in arm's slot" in over
+    assert all(v <= 0 for v in over.values()), over
+    walls = _walls(asm, ["arm", "double_cam-1-connector", "double_cam-1-follower"],
+                   toy.printer)
+    assert all(w["ok"] for w in walls.values()), walls
+    frames = range(toy.frames)
+    for a, b in [("double_cam-1-follower", "arm"), ("double_cam-1-follower",
+                                                    "double_cam-1-connector"),
+                 ("double_cam-1-slot-pin", "arm")]:
+        assert _clash(asm, meshes, frames, a, b) < 0.05, (a, b)
