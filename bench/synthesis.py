@@ -40,15 +40,16 @@ def run() -> list[dict]:
         if not spec.exists():
             continue
         toy = load_toy(spec)
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         s = synthesize(toy, toy.options.seed, ITERATIONS, progress=False)
-        seconds = time.perf_counter() - start
+        seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
         errors = s.best.sim.errors() if s.best.sim is not None else {}
         worst = max((e.rms_error_mm for e in errors.values()), default=float("nan"))
         comps, chains, frames = toy_size(toy)
         rows.append({"toy": name, "components": comps, "chains": chains, "frames": frames,
                      "parts": parts_list(s.best.design), "feasible": s.best.feasible,
-                     "collisions": s.best.collisions, "synth s": seconds, "paper s": paper,
+                     "collisions": s.best.collisions, "synth s": seconds, "cpu s": cpu,
+                     "paper s": paper,
                      "ratio": seconds / paper, "worst rms mm": worst,
                      "% of diagonal": 100 * worst / toy.box.diagonal})
     figure_6(ROOT / "out" / "bench" / "convergence.png")

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cadtoy.kinematics.chain import FeatureChain, HandleMotion, slot_direction
+from cadtoy.kinematics.chain import FeatureChain, HandleMotion, _cross, slot_direction
 
 DAMPING = 1e-3  # initial Marquardt lambda, relative to the diagonal of J^T J
 MAX_ITERATIONS = 60
@@ -177,7 +177,7 @@ def _closed_form(chain, pairs, start, tol, problems) -> np.ndarray:
     v = goal - joint.origin
     q_perp = q - np.outer(q @ a, a)
     A = np.einsum("npi,pi,p->n", v, q_perp, w)
-    B = np.einsum("npi,pi,p->n", v, np.cross(a, q), w)
+    B = np.einsum("npi,pi,p->n", v, _cross(a, q), w)
     if pairs[0].slot is not None:  # the handle must stay off the hinge axis
         dist = np.linalg.norm(v[:, 0] - np.outer(v[:, 0] @ a, a), axis=1)
     else:  # the handle point must be off the axis to turn it

@@ -5,7 +5,9 @@ every 300 iterations; moves 0.7 shape / 0.2 layout / 0.1 topology; a type change
 150 delayed-rejection shape moves on the new part; constrained sampling after each shape move;
 per-part adaptive Gaussians from the best 30% every 300 iterations. Collision-freedom and IK
 feasibility are hard constraints; a start that violates them is first driven out of violation
-by the soft term (states compared by (IK problems, collision depth) first).
+by the soft term (states compared by (IK problems, collision depth) first). The search tests
+collisions on a subset of frames (``Evaluator.stride``); the result is the latest best state
+that is collision-free on every frame.
 """
 
 from __future__ import annotations
@@ -77,6 +79,7 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
     cur = evaluator.evaluate(start)
     hard = cur.feasible
     best = cur
+    bests = [cur] if cur.feasible else []  # every new feasible best, in order
     evaluations, accepted = 1, 0
     history = np.full(iterations, np.inf)
     T = T0
@@ -103,7 +106,7 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
         else:
             design = proposals.split_or_merge(cur.design)
         if design is not None:
-            new = evaluator.evaluate(design, cur)
+            new = evaluator.evaluate(design, cur, feasible_only=hard)
             evaluations += 1
             if kind == 0:
                 proposals.record(new_part, new.terms.with_collision)
@@ -113,13 +116,26 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
                 hard = hard or cur.feasible
         if cur.feasible and (not best.feasible or cur.terms.total < best.terms.total):
             best = cur
+            bests.append(cur)
         elif not best.feasible and cur.violation < best.violation:
             best = cur
         history[i] = best.terms.total if best.feasible else np.inf
         if progress is not None:
             progress.show(i + 1, T, best.terms.total)
+    if evaluator.stride > 1:
+        best = _checked(evaluator, bests, best)
     stop = "iterations done" if best.feasible else "no feasible state found"
     return AnnealResult(best, iterations, evaluations, accepted, history, stop)
+
+
+def _checked(evaluator: Evaluator, bests: list[Evaluation], best: Evaluation) -> Evaluation:
+    """The latest of ``bests`` that is still feasible with its collisions tested on every
+    frame (the search tests a subset), or ``best`` so tested when none is."""
+    for e in reversed(bests):
+        full = evaluator.rescored(e)
+        if full.feasible:
+            return full
+    return evaluator.rescored(best)
 
 
 def _type_change(proposals: Proposals, design: Design, rng: np.random.Generator
@@ -139,7 +155,7 @@ def _type_change(proposals: Proposals, design: Design, rng: np.random.Generator
     specs = proposals.specs(part)
     if not specs:
         return design.with_part(new, old)
-    lo, hi = np.array([s.lo for s in specs]), np.array([s.hi for s in specs])
+    lo, hi = proposals.bounds(part)
     sigma = proposals.default_sigma(part)
     v = part.vector()
     err = float(((part.handle(theta) - target) ** 2).sum())

@@ -33,15 +33,30 @@ def _geometry(p: Proxy):
 
 @dataclass(eq=False)
 class Body:
-    """A part's proxies moved by ``offset`` (3,) from the part's local frame to the world."""
+    """A part's proxies moved by ``offset`` (3,) from the part's local frame to the world.
+    ``local`` (P, N, 2, 3): each proxy's per-frame AABB in the part's frame (computed when not
+    given)."""
 
     proxies: list[Proxy]
     offset: np.ndarray
+    local: np.ndarray | None = None
+    _objects: dict = field(default_factory=dict)
     bounds: np.ndarray = field(init=False)  # (P, N, 2, 3) world AABB per proxy and frame
-    _objects: dict = field(init=False, default_factory=dict)
+    _transforms: dict = field(init=False, default_factory=dict)
 
     def __post_init__(self):
-        self.bounds = np.stack([_aabb(p) for p in self.proxies]) + self.offset
+        if self.local is None:
+            self.local = np.stack([_aabb(p) for p in self.proxies])
+        self.bounds = self.local + self.offset
+
+    def __getstate__(self) -> dict:
+        """Pickled (``--jobs`` returns results from processes) without the fcl objects and
+        poses, which are rebuilt on demand."""
+        return {**self.__dict__, "_objects": {}, "_transforms": {}}
+
+    def moved(self, offset: np.ndarray) -> Body:
+        """The same part at another ``offset``, sharing the proxies, bounds and fcl objects."""
+        return Body(self.proxies, offset, self.local, self._objects)
 
     def object(self, i: int):
         """The fcl object of proxy ``i``, built the first time a proxy's bounds meet another's
@@ -49,6 +64,14 @@ class Body:
         if i not in self._objects:
             self._objects[i] = fcl.CollisionObject(_geometry(self.proxies[i]))
         return self._objects[i]
+
+    def transform(self, i: int, j: int) -> fcl.Transform:
+        """The world pose of proxy ``i`` at frame ``j`` (cached; a static proxy has one)."""
+        p = self.proxies[i]
+        key = (i, 0 if p.static else j)
+        if key not in self._transforms:
+            self._transforms[key] = fcl.Transform(p.R[key[1]], p.t[key[1]] + self.offset)
+        return self._transforms[key]
 
     @cached_property
     def swept(self) -> np.ndarray:
@@ -84,21 +107,19 @@ def pair_depth(a: Body, b: Body) -> float:
     """Sum over frames of the deepest proxy penetration between two bodies (0 when apart), mm."""
     if not _overlap(a.swept, b.swept):
         return 0.0
+    hits = _overlap(a.bounds[:, None], b.bounds[None])  # (P, Q, N) proxy pairs by frame
     total = 0.0
-    for i, pa in enumerate(a.proxies):
-        for k, pb in enumerate(b.proxies):
-            frames = np.flatnonzero(_overlap(a.bounds[i], b.bounds[k]))
-            if not len(frames):
-                continue
-            oa, ob = a.object(i), b.object(k)
-            deepest = np.zeros(len(frames))
-            for n, j in enumerate(frames):
-                oa.setTransform(fcl.Transform(pa.R[j], pa.t[j] + a.offset))
-                ob.setTransform(fcl.Transform(pb.R[j], pb.t[j] + b.offset))
-                res = fcl.CollisionResult()
-                if fcl.collide(oa, ob, _REQUEST, res):
-                    deepest[n] = max((c.penetration_depth for c in res.contacts), default=1e-6)
-            total += float(deepest.sum())
+    for i, k in zip(*np.nonzero(hits.any(2)), strict=True):
+        frames = np.flatnonzero(hits[i, k])
+        oa, ob = a.object(i), b.object(k)
+        deepest = np.zeros(len(frames))
+        for n, j in enumerate(frames):
+            oa.setTransform(a.transform(i, j))
+            ob.setTransform(b.transform(k, j))
+            res = fcl.CollisionResult()
+            if fcl.collide(oa, ob, _REQUEST, res):
+                deepest[n] = max((c.penetration_depth for c in res.contacts), default=1e-6)
+        total += float(deepest.sum())
     return total
 
 

@@ -17,14 +17,17 @@ from cadtoy.synthesis.design import Design, PlacedPart
 BOX = "box"  # the collision body of the box's floor and side walls
 WALL = 3.0  # mm, the panels' thickness (part_templates.box)
 AXIS_TOL = 0.5  # mm a decomposed handle may sit off its parent's hinge axis
+SEARCH_FRAMES = 12  # the search tests collisions on 12 to 23 frames (all of a shorter cycle)
+UNSCORED = cost.CostTerms(np.inf, np.inf, np.inf)  # a design that breaks a hard constraint
 
 
-def box_body(toy: Toy) -> Body:
-    """The floor and the four side walls as static boxes (the top plate is left out: follower
-    rods, shafts and levers pass through it where they drive the features)."""
+def box_body(toy: Toy, frames: int | None = None) -> Body:
+    """The floor and the four side walls as static boxes over ``frames`` (default every frame
+    of the toy); the top plate is left out: follower rods, shafts and levers pass through it
+    where they drive the features."""
     lo, size = toy.box.min, toy.box.size
     hi = lo + size
-    n = toy.frames
+    n = toy.frames if frames is None else frames
     slabs = [(lo, np.array([hi[0], lo[1] + WALL, hi[2]]))]
     for axis in (0, 2):
         for side in (0, 1):
@@ -57,14 +60,15 @@ def ignored_pairs(toy: Toy, design: Design) -> frozenset[tuple[str, str]]:
 @dataclass(frozen=True, eq=False)
 class Evaluation:
     """One design, simulated and scored. ``motions`` are the handle motions by component;
-    ``depths`` the colliding part pairs with their summed penetration depth, mm."""
+    ``depths`` the colliding part pairs with their summed penetration depth, mm; ``world`` is
+    None for a design left unscored (see `Evaluator.evaluate`)."""
 
     design: Design
     motions: dict[str, HandleMotion]
     sim: Simulation | None
     terms: cost.CostTerms
     depths: dict[tuple[str, str], float]
-    world: CollisionWorld
+    world: CollisionWorld | None
     problems: tuple[str, ...]
     excess: float = 0.0  # how far the problems are from solved: limits, residuals, regions
 
@@ -85,12 +89,15 @@ class Evaluation:
 
 
 class Evaluator:
-    """Scores designs of one toy. ``initial_axes`` are the c*_i of Eq. 6, (n, 2) y, z by name."""
+    """Scores designs of one toy. ``initial_axes`` are the c*_i of Eq. 6, (n, 2) y, z by name.
+    Collisions and the parts' extents are measured on every ``stride``-th frame (the motions
+    and IK on every frame); `rescored` measures them on every frame."""
 
     def __init__(self, toy: Toy, initial_axes: dict[str, np.ndarray],
-                 ignored_pairs: frozenset[tuple[str, str]] = frozenset()):
+                 ignored_pairs: frozenset[tuple[str, str]] = frozenset(), stride: int = 1):
         self.toy = toy
         self.times = toy.times
+        self.stride = stride
         self.delta = 0.01 * toy.box.diagonal
         self.region_tol = 0.01 * toy.box.diagonal  # regions are grown by 1% of the diagonal
         self.initial_axes = initial_axes
@@ -98,7 +105,8 @@ class Evaluator:
         self.handles = {h.component: h for h in toy.handles}
         self.p_star = {h.component: h.point for h in toy.handles}
         self.target_handle = np.stack([h.target(toy) for h in toy.handles])
-        self.box_body = box_body(toy)
+        self.box_body = box_body(toy, len(range(0, toy.frames, stride)))
+        self.full_box_body = self.box_body if stride == 1 else box_body(toy)
         self.t_target = np.stack([c.motion.t for c in toy.components])
         self.R_target = np.stack([c.motion.R for c in toy.components])
         self._theta: dict[tuple, np.ndarray] = {}
@@ -118,12 +126,35 @@ class Evaluator:
         rigid = self.handles[p.drives].connection == "rigid"
         return HandleMotion(points, p.part.pose(theta) if rigid else None, point=points[0])
 
-    def body(self, design: Design, p: PlacedPart) -> Body:
-        return Body(p.part.proxies(self.theta(design, p.axis)), design.offset(p))
+    def body(self, design: Design, p: PlacedPart, previous: Evaluation | None = None,
+             stride: int | None = None) -> Body:
+        """The part's collision body on every ``stride``-th frame (default ``self.stride``);
+        the proxies of ``previous``'s body are reused when only the part's place changed (the
+        same part object on an axis turning alike)."""
+        theta = self.theta(design, p.axis)
+        if previous is not None and p.name in previous.world.bodies:
+            q = previous.design.part(p.name)
+            if q.part is p.part and self.theta(previous.design, q.axis) is theta:
+                return previous.world.bodies[p.name].moved(design.offset(p))
+        return Body(p.part.proxies(theta[::stride or self.stride]), design.offset(p))
 
-    def evaluate(self, design: Design, previous: Evaluation | None = None) -> Evaluation:
+    def rescored(self, e: Evaluation) -> Evaluation:
+        """``e`` with its collisions and layout cost measured on every frame (its motions and
+        IK kept): the check of a design found with ``stride`` > 1."""
+        world = CollisionWorld(ignored=self.ignored)
+        world.set(BOX, self.full_box_body)
+        for p in e.design.parts:
+            world.set(p.name, self.body(e.design, p, stride=1))
+        depths = world.depths(e.design.merged_pairs | ignored_pairs(self.toy, e.design))
+        terms = self.terms(e.design, e.sim, e.motions, depths, world)
+        return Evaluation(e.design, e.motions, e.sim, terms, depths, world, e.problems, e.excess)
+
+    def evaluate(self, design: Design, previous: Evaluation | None = None,
+                 feasible_only: bool = False) -> Evaluation:
         """Score ``design``, reusing the motions, IK and collision tests of ``previous`` for the
-        parts that are the same objects on unmoved axes."""
+        parts that are the same objects on unmoved axes. With ``feasible_only``, a design that
+        breaks a region or IK constraint is returned unscored (infinite terms, no collision
+        test, ``world`` None): the caller only wants feasible designs."""
         same = set()
         if previous is not None:
             old = {p.name: p for p in previous.design.parts}
@@ -134,6 +165,35 @@ class Evaluator:
                         previous.design.axis(p.to_axis) == design.axis(p.to_axis)):
                     same.add(p.name)
         motions: dict[str, HandleMotion] = {}
+        problems: list[str] = []
+        excess = 0.0
+        for p in design.parts:
+            if p.drives is None:
+                continue
+            motions[p.drives] = (previous.motions[p.drives] if p.name in same
+                                 else self.handle_motion(design, p))
+            region = self.handles[p.drives].region
+            point = motions[p.drives].point
+            if not region.contains(point, tol=self.region_tol):
+                problems.append(f"{p.name}: the handle left the region of {p.drives}")
+                local = np.abs(region.axes @ (point - region.center)) - region.half
+                excess += float(np.linalg.norm(np.maximum(local, 0.0)))
+            off = self.off_parent_axis(p.drives, point)
+            if off > AXIS_TOL:
+                problems.append(f"{p.name}: {p.drives} is decomposed, so its handle must "
+                                f"sit on its parent's hinge axis ({off:.2f} mm off)")
+                excess += off
+        sim = None
+        if len(motions) < len(self.handles):
+            missing = sorted(set(self.handles) - set(motions))
+            problems.append(f"no part drives {', '.join(missing)}")
+        elif not (feasible_only and problems):
+            sim = simulate(self.toy, motions, previous=previous.sim if previous else None)
+            problems += [str(x) for x in sim.problems]
+            if sim.problems:
+                excess += self.ik_excess(sim)
+        if feasible_only and problems:
+            return Evaluation(design, motions, sim, UNSCORED, {}, None, tuple(problems), excess)
         if previous is not None:
             world = previous.world.copy()
         else:
@@ -142,35 +202,10 @@ class Evaluator:
         for name in list(world.bodies):
             if name != BOX and name not in {p.name for p in design.parts}:
                 world.remove(name)
-        problems: list[str] = []
-        excess = 0.0
         for p in design.parts:
-            if p.drives is not None:
-                motions[p.drives] = (previous.motions[p.drives] if p.name in same
-                                     else self.handle_motion(design, p))
-                region = self.handles[p.drives].region
-                point = motions[p.drives].point
-                if not region.contains(point, tol=self.region_tol):
-                    problems.append(f"{p.name}: the handle left the region of {p.drives}")
-                    local = np.abs(region.axes @ (point - region.center)) - region.half
-                    excess += float(np.linalg.norm(np.maximum(local, 0.0)))
-                off = self.off_parent_axis(p.drives, point)
-                if off > AXIS_TOL:
-                    problems.append(f"{p.name}: {p.drives} is decomposed, so its handle must "
-                                    f"sit on its parent's hinge axis ({off:.2f} mm off)")
-                    excess += off
             if p.name not in same:
-                world.set(p.name, self.body(design, p))
+                world.set(p.name, self.body(design, p, previous))
         depths = world.depths(design.merged_pairs | ignored_pairs(self.toy, design))
-        sim = None
-        if len(motions) == len(self.handles):
-            sim = simulate(self.toy, motions, previous=previous.sim if previous else None)
-            problems += [str(x) for x in sim.problems]
-            if sim.problems:
-                excess += self.ik_excess(sim)
-        else:
-            missing = sorted(set(self.handles) - set(motions))
-            problems.append(f"no part drives {', '.join(missing)}")
         terms = self.terms(design, sim, motions, depths, world)
         return Evaluation(design, motions, sim, terms, depths, world, tuple(problems), excess)
 

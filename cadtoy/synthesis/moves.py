@@ -18,45 +18,54 @@ ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
 LENGTH_STEP = 1.0 / 20.0  # δ_s for lengths, of the box diagonal
 TYPE_CHANGE_EVALS = 15  # optimiser iterations fitting the new part of a type change
 REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
+LM_TRIES = 4  # dampings tried at once in one Levenberg-Marquardt step
 REFIT_FRAMES = 25  # at most about this many frames enter a constrained-sampling refit
 
 
 def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np.ndarray,
            hi: np.ndarray, steps: int = REFIT_STEPS) -> Part:
-    """Constrained sampling (paper 5.5): with parameter ``fixed`` held, a few damped
-    Gauss-Newton (Levenberg-Marquardt) steps on the others towards ``target`` (N, 3), each
-    one batched handle evaluation of a forward-difference Jacobian. Bounds clip the steps."""
+    """Constrained sampling (paper 5.5): with parameter ``fixed`` held, at most ``steps`` damped
+    Gauss-Newton (Levenberg-Marquardt) steps on the others towards ``target`` (N, 3). Each step
+    tries the dampings lambda, 4 lambda, ... (``LM_TRIES`` of them) in one batched handle
+    evaluation, each trial with its forward-difference Jacobian, and takes the least damped
+    trial that lowers the error; the refit stops when none does. Bounds clip the steps."""
     v = part.vector()
     free = np.array([i for i in range(len(v)) if i != fixed])
-    if len(free) == 0:
+    n = len(free)
+    if n == 0:
         return part
     h = 1e-6 * np.maximum(1.0, np.abs(v[free]))
+    bump = np.zeros((n + 1, len(v)))
+    bump[np.arange(1, n + 1), free] = h
+
+    def linearise(W: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+        """Residuals (K, 3N) and (``jacobian``) Jacobians (K, 3N, n) at parameter vectors
+        ``W`` (K, len(v))."""
+        rows = bump if jacobian else bump[:1]
+        H = part._handles(part.batch((W[:, None] + rows).reshape(-1, len(v))), theta)
+        H = H.reshape(len(W), len(rows), -1)
+        J = ((H[:, 1:] - H[:, :1]) / h[:, None]).transpose(0, 2, 1) if jacobian else None
+        return H[:, 0] - target.ravel(), J
+
+    (r,), (J,) = linearise(v[None])
     lam = 1e-3
-    V = np.repeat(v[None], len(free) + 1, 0)
-    V[np.arange(1, len(free) + 1), free] += h
-    for _ in range(steps):
-        H = part._handles(part.batch(V), theta)
-        r = (H[0] - target).ravel()
-        J = ((H[1:] - H[0]) / h[:, None, None]).reshape(len(free), -1).T
+    for last in range(steps)[::-1]:
         if not np.all(np.isfinite(J)) or not np.all(np.isfinite(r)):
             break
-        A = J.T @ J
-        g = J.T @ r
-        err = r @ r
-        while lam < 1e6:
-            step = -np.linalg.solve(A + lam * (np.diag(np.diag(A)) + 1e-9 * np.eye(len(free))),
-                                    g)
-            w = v.copy()
-            w[free] = np.clip(v[free] + step, lo[free], hi[free])
-            e = float(((part._handles(part.batch(w[None]), theta)[0] - target) ** 2).sum())
-            if e < err:
-                v, lam = w, lam / 3
-                break
-            lam *= 4
-        else:
+        A, g, err = J.T @ J, J.T @ r, r @ r
+        lams = lam * 4.0 ** np.arange(LM_TRIES)
+        D = np.diag(np.diag(A)) + 1e-9 * np.eye(n)
+        step = np.linalg.solve(A + lams[:, None, None] * D,
+                               np.broadcast_to(-g[:, None], (LM_TRIES, n, 1)))[..., 0]
+        W = np.repeat(v[None], LM_TRIES, 0)
+        W[:, free] = np.clip(v[free] + step, lo[free], hi[free])
+        R, Js = linearise(W, jacobian=last > 0)  # no step follows the last
+        better = np.flatnonzero((R**2).sum(1) < err)
+        if not better.size:
             break
-        V = np.repeat(v[None], len(free) + 1, 0)
-        V[np.arange(1, len(free) + 1), free] += h
+        k = better[0]
+        v, r, lam = W[k], R[k], lams[k] / 3
+        J = None if Js is None else Js[k]
     return part.with_vector(v)
 
 
@@ -89,7 +98,7 @@ class Proposals:
     constrained: bool = True
     sigma: dict[tuple, np.ndarray] = field(default_factory=dict)
     history: dict[tuple, list[tuple[np.ndarray, float]]] = field(default_factory=dict)
-    _specs: dict[tuple, tuple] = field(default_factory=dict)
+    _cache: dict[tuple, object] = field(default_factory=dict)  # per part type and follower
     _fresh: dict[tuple, Part | None] = field(default_factory=dict)
 
     @property
@@ -98,14 +107,26 @@ class Proposals:
 
     def specs(self, part: Part) -> tuple:
         """The continuous parameters' specs of a part type and follower (cached)."""
-        key = (part.TYPE, part.follower)
-        if key not in self._specs:
-            self._specs[key] = part.param_specs(self.toy.box.size)[:len(part.names())]
-        return self._specs[key]
+        key = (part.TYPE, part.follower, "specs")
+        if key not in self._cache:
+            self._cache[key] = part.param_specs(self.toy.box.size)[:len(part.names())]
+        return self._cache[key]
+
+    def bounds(self, part: Part) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi) of the continuous parameters (cached per part type and follower)."""
+        key = (part.TYPE, part.follower, "bounds")
+        if key not in self._cache:
+            specs = self.specs(part)
+            self._cache[key] = (np.array([s.lo for s in specs]), np.array([s.hi for s in specs]))
+        return self._cache[key]
 
     def default_sigma(self, part: Part) -> np.ndarray:
-        return np.array([ANGLE_STEP if s.kind == "angle" else LENGTH_STEP * self.diag
-                         for s in self.specs(part)])
+        """δ_s of each continuous parameter (cached per part type and follower)."""
+        key = (part.TYPE, part.follower, "sigma")
+        if key not in self._cache:
+            self._cache[key] = np.array([ANGLE_STEP if s.kind == "angle"
+                                         else LENGTH_STEP * self.diag for s in self.specs(part)])
+        return self._cache[key]
 
     def target(self, design: Design, p: PlacedPart) -> np.ndarray:
         """(N, 3) where the part's handle should go, local frame: the target motion of the
@@ -128,15 +149,14 @@ class Proposals:
             return None
         specs = self.specs(part)
         i = int(self.rng.integers(len(names)))
-        sigma = self.sigma.get(_key(p), self.default_sigma(part))[i]
+        sigma = self.sigma[_key(p)] if _key(p) in self.sigma else self.default_sigma(part)
         v = part.vector()
-        v[i] = float(np.clip(v[i] + self.rng.normal(0.0, sigma), specs[i].lo, specs[i].hi))
+        v[i] = float(np.clip(v[i] + self.rng.normal(0.0, sigma[i]), specs[i].lo, specs[i].hi))
         new = part.with_vector(v)
         slotted = p.drives is not None and self._connection(p) == "slotted"
         if refit and self.constrained and p.drives is not None and not slotted:
             theta = design.axis(p.axis).angles(self.toy.times)
-            lo = np.array([s.lo for s in specs])
-            hi = np.array([s.hi for s in specs])
+            lo, hi = self.bounds(part)
             step = max(1, len(theta) // REFIT_FRAMES)  # a proposal: a subsample will do
             new = refine(new, i, self.target(design, p)[::step], theta[::step], lo, hi)
         if new.violations():

@@ -1,0 +1,69 @@
+"""The evaluator's shortcuts (frame subsets, reused bodies, unscored designs) agree with a plain
+evaluation on every frame."""
+
+from __future__ import annotations
+
+import dataclasses
+import pickle
+
+import numpy as np
+import pytest
+
+from cadtoy.spec import load_toy
+from cadtoy.synthesis.evaluate import Evaluator
+from cadtoy.synthesis.initialize import initialize
+from tests.conftest import EXAMPLES
+
+
+@pytest.fixture(scope="module")
+def start():
+    init = initialize(load_toy(EXAMPLES / "waving-flag" / "toy.yaml"), np.random.default_rng(0))
+    return init.toy, init.design, {a.name: a.position for a in init.design.axes}
+
+
+def test_a_subset_search_rescored_matches_every_frame(start):
+    toy, design, axes = start
+    full = Evaluator(toy, axes).evaluate(design)
+    search = Evaluator(toy, axes, stride=2)
+    e = search.evaluate(design)
+    assert all(b.bounds.shape[1] == toy.frames // 2 for b in e.world.bodies.values())
+    again = search.rescored(e)
+    assert again.depths == full.depths
+    assert again.terms == full.terms
+    assert again.feasible == full.feasible
+
+
+def test_a_moved_axis_reuses_the_proxies(start):
+    toy, design, axes = start
+    ev = Evaluator(toy, axes)
+    before = ev.evaluate(design)
+    a = design.axes[0]
+    moved = design.with_axis(dataclasses.replace(a, y=a.y + 3.0))
+    after, fresh = ev.evaluate(moved, before), ev.evaluate(moved)
+    p = moved.on_axis(a.name)[0]
+    assert after.world.bodies[p.name].proxies is before.world.bodies[p.name].proxies
+    np.testing.assert_array_equal(after.world.bodies[p.name].bounds,
+                                  fresh.world.bodies[p.name].bounds)
+    assert after.depths == fresh.depths
+    assert after.terms.layout == fresh.terms.layout
+
+
+def test_feasible_only_leaves_a_broken_design_unscored(start):
+    toy, design, axes = start
+    ev = Evaluator(toy, axes)
+    p = next(q for q in design.parts if q.drives is not None)
+    broken = design.with_part(p.replace(s=p.s + 0.3 * toy.box.size[0]))
+    scored, unscored = ev.evaluate(broken), ev.evaluate(broken, feasible_only=True)
+    assert scored.problems and unscored.problems == scored.problems
+    assert unscored.world is None and not unscored.feasible
+    assert unscored.terms.with_collision == np.inf
+
+
+def test_an_evaluation_with_collision_tests_pickles(start):
+    toy, design, axes = start
+    e = Evaluator(toy, axes).evaluate(design)
+    for body in e.world.bodies.values():  # fcl objects and poses, as a collision test leaves
+        body.object(0), body.transform(0, 0)
+    again = pickle.loads(pickle.dumps(e))
+    assert again.world.bodies.keys() == e.world.bodies.keys()
+    assert again.world.depths() == e.world.depths()
