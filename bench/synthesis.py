@@ -1,9 +1,11 @@
 """Synthesis per bundled example at the paper's 3000 iterations, beside the paper's Table 2
-times (2012 quad-core), and the convergence plot of the paper's Figure 6."""
+times (2012 quad-core), the CAD seconds and failed CAD checks of each result, and the
+convergence plot of the paper's Figure 6. ``CADTOY_BENCH_CAD=0`` skips the CAD."""
 
 from __future__ import annotations
 
 import os
+import tempfile
 import time
 from pathlib import Path
 
@@ -15,7 +17,9 @@ from cadtoy.synthesis.run import synthesize
 ROOT = Path(__file__).resolve().parents[1]
 ITERATIONS = int(os.environ.get("CADTOY_BENCH_ITERATIONS", "3000"))
 PAPER_SECONDS = {"robot-dj": 52, "crocodile-feeding": 36, "construction-site": 135,
-                 "new-year": 96, "lazy-drawer-1": 62, "lazy-drawer-2": 37, "lazy-drawer-3": 33}
+                 "new-year": 96, "lazy-drawer-1": 62, "lazy-drawer-2": 37, "lazy-drawer-3": 33,
+                 "clock": None}  # the clock (paper Figure 8) is not in Table 2
+CAD = os.environ.get("CADTOY_BENCH_CAD", "1") != "0"
 FIGURE_6_TOY = os.environ.get("CADTOY_BENCH_FIG6", "crocodile-feeding")
 
 
@@ -49,11 +53,26 @@ def run() -> list[dict]:
         rows.append({"toy": name, "components": comps, "chains": chains, "frames": frames,
                      "parts": parts_list(s.best.design), "feasible": s.best.feasible,
                      "collisions": s.best.collisions, "synth s": seconds, "cpu s": cpu,
-                     "paper s": paper,
-                     "ratio": seconds / paper, "worst rms mm": worst,
-                     "% of diagonal": 100 * worst / toy.box.diagonal})
+                     "paper s": paper if paper else "-",
+                     "ratio": seconds / paper if paper else "-", "worst rms mm": worst,
+                     "% of diagonal": 100 * worst / toy.box.diagonal, **cad_columns(s)})
     figure_6(ROOT / "out" / "bench" / "convergence.png")
     return rows
+
+
+def cad_columns(s) -> dict:
+    """"CAD s" (``build_outputs``: solids, STEP, STL, 3MF plates, GIF, checks) and the failed
+    CAD checks of a synthesis result; empty when ``CAD`` is off."""
+    if not CAD:
+        return {}
+    from cadtoy.cad import build_outputs
+
+    with tempfile.TemporaryDirectory() as folder:
+        start = time.perf_counter()
+        cad = build_outputs(s.toy, s.best.design, s.best.sim, Path(folder) / "out")
+        seconds = time.perf_counter() - start
+    return {"CAD s": seconds, "plates": len(cad.get("plates", [])),
+            "CAD failures": ",".join(cad["checks"]["failures"]) or "none"}
 
 
 def figure_6(path: Path) -> None:
