@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cadtoy.synthesis.design import Design
-from cadtoy.synthesis.evaluate import BOX, Evaluation, Evaluator
+from cadtoy.synthesis.evaluate import Evaluation, Evaluator, is_static
 from cadtoy.synthesis.moves import Proposals
 
 T0 = 10.0
@@ -89,7 +89,8 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
             proposals.adapt()
         kind = rng.choice(3, p=MOVE_ODDS)
         # while escaping, half the shape and layout moves go to the colliding parts
-        focus = [] if hard else sorted({n for pair in cur.depths for n in pair} - {BOX})
+        focus = [] if hard else sorted({n for pair in cur.depths for n in pair
+                                        if not is_static(n)})
         if kind == 0:
             driving = [p for p in cur.design.parts if p.drives is not None]
             hot = [p for p in driving if p.name in focus]

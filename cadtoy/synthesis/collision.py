@@ -35,12 +35,14 @@ def _geometry(p: Proxy):
 class Body:
     """A part's proxies moved by ``offset`` (3,) from the part's local frame to the world.
     ``local`` (P, N, 2, 3): each proxy's per-frame AABB in the part's frame (computed when not
-    given)."""
+    given). ``skip``: names of other bodies' proxies this body is not tested against (the top
+    plate lets follower rods and links through)."""
 
     proxies: list[Proxy]
     offset: np.ndarray
     local: np.ndarray | None = None
     _objects: dict = field(default_factory=dict)
+    skip: frozenset[str] = frozenset()
     bounds: np.ndarray = field(init=False)  # (P, N, 2, 3) world AABB per proxy and frame
     _transforms: dict = field(init=False, default_factory=dict)
 
@@ -56,7 +58,7 @@ class Body:
 
     def moved(self, offset: np.ndarray) -> Body:
         """The same part at another ``offset``, sharing the proxies, bounds and fcl objects."""
-        return Body(self.proxies, offset, self.local, self._objects)
+        return Body(self.proxies, offset, self.local, self._objects, self.skip)
 
     def object(self, i: int):
         """The fcl object of proxy ``i``, built the first time a proxy's bounds meet another's
@@ -108,6 +110,10 @@ def pair_depth(a: Body, b: Body) -> float:
     if not _overlap(a.swept, b.swept):
         return 0.0
     hits = _overlap(a.bounds[:, None], b.bounds[None])  # (P, Q, N) proxy pairs by frame
+    if a.skip or b.skip:
+        keep_a = np.array([p.name not in b.skip for p in a.proxies])
+        keep_b = np.array([p.name not in a.skip for p in b.proxies])
+        hits &= keep_a[:, None, None] & keep_b[None, :, None]
     total = 0.0
     for i, k in zip(*np.nonzero(hits.any(2)), strict=True):
         frames = np.flatnonzero(hits[i, k])

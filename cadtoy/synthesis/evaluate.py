@@ -8,14 +8,25 @@ from dataclasses import dataclass
 import numpy as np
 
 from cadtoy.kinematics import HandleMotion, Simulation, simulate
+from cadtoy.mechanisms import proxies as px
+from cadtoy.mechanisms.base import FAB
 from cadtoy.mechanisms.proxies import Proxy
 from cadtoy.spec.model import Toy
 from cadtoy.synthesis import cost
 from cadtoy.synthesis.collision import Body, CollisionWorld
-from cadtoy.synthesis.design import Design, PlacedPart
+from cadtoy.synthesis.design import AxisState, Design, PlacedPart
 
 BOX = "box"  # the collision body of the box's floor and side walls
+TOP = "top-plate"  # the top plate's slab, which only follower rods, links, shafts may pass
+SUPPORT = "support:"  # + axis name: the axis' axle, its collars and auxiliary walls
 WALL = 3.0  # mm, the panels' thickness (part_templates.box)
+# what cadtoy/cad/layout.py builds to hold the axles (COLLAR_W, BOSS, AUX_FOOT there)
+COLLAR_W, BOSS, AUX_FOOT, AUX_MARGIN = 6.0, 3.0, 16.0, 8.0
+AXLE_D, SMALL_AXLE_D = 6.0, 4.0  # mm, cadtoy/cad/build.py: 4 where a 12 mm pulley sits
+# proxies on the route from a part up to its feature: they may pass through the top plate
+# (its guides, bushings and cut-outs); every other proxy must stay below the plate
+THROUGH_TOP = frozenset({"rod", "link", "link0", "link1", "link2", "arm", "peg", "pin",
+                         "turntable", "shaft"} | {f"shaft_{i}" for i in range(8)})
 AXIS_TOL = 0.5  # mm a decomposed handle may sit off its parent's hinge axis
 SEARCH_FRAMES = 12  # the search tests collisions on 12 to 23 frames (all of a shorter cycle)
 UNSCORED = cost.CostTerms(np.inf, np.inf, np.inf)  # a design that breaks a hard constraint
@@ -23,15 +34,16 @@ UNSCORED = cost.CostTerms(np.inf, np.inf, np.inf)  # a design that breaks a hard
 
 def box_body(toy: Toy, frames: int | None = None) -> Body:
     """The floor and the four side walls as static boxes over ``frames`` (default every frame
-    of the toy); the top plate is left out: follower rods, shafts and levers pass through it
-    where they drive the features."""
+    of the toy), each reaching ``_outside`` mm outward; the top plate is `top_body`."""
     lo, size = toy.box.min, toy.box.size
     hi = lo + size
     n = toy.frames if frames is None else frames
-    slabs = [(lo, np.array([hi[0], lo[1] + WALL, hi[2]]))]
+    out = _outside(toy)
+    slabs = [(lo - out, np.array([hi[0] + out, lo[1] + WALL, hi[2] + out]))]
     for axis in (0, 2):
         for side in (0, 1):
-            a, b = lo.copy(), hi.copy()
+            a, b = lo - out, hi + out
+            b[1] = hi[1]
             if side == 0:
                 b[axis] = lo[axis] + WALL
             else:
@@ -41,6 +53,94 @@ def box_body(toy: Toy, frames: int | None = None) -> Body:
     proxies = [Proxy(f"wall-{i}", "box", tuple(b - a), I, np.broadcast_to((a + b) / 2, (n, 3)),
                      static=True) for i, (a, b) in enumerate(slabs)]
     return Body(proxies, np.zeros(3))
+
+
+def _outside(toy: Toy) -> float:
+    """mm the box's slabs reach outward (the box diagonal), so that a part wholly outside the
+    box still penetrates them and the soft term pulls it back in."""
+    return float(toy.box.diagonal)
+
+
+def _static_box(name: str, a, b, n: int) -> Proxy:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return Proxy(name, "box", tuple(b - a), np.broadcast_to(np.eye(3), (n, 3, 3)),
+                 np.broadcast_to((a + b) / 2, (n, 3)), static=True)
+
+
+def top_body(toy: Toy, frames: int | None = None) -> Body:
+    """The top plate's slab (the box's footprint, ``WALL`` thick under the box's top) over
+    ``frames`` (default every frame), tested only against proxies that must stay in the box:
+    those named in ``THROUGH_TOP`` pass it (the plate's guides and cut-outs)."""
+    lo, hi = toy.box.min, toy.box.min + toy.box.size
+    n = toy.frames if frames is None else frames
+    out = _outside(toy)
+    slab = _static_box("plate", [lo[0] - out, hi[1] - WALL, lo[2] - out], hi + out, n)
+    return Body([slab], np.zeros(3), skip=THROUGH_TOP)
+
+
+def gear_shafts(part, top: float, n: int) -> list[Proxy]:
+    """The vertical shafts of a gear system, which ``cadtoy/cad/gears.py`` builds from under
+    their gears up to the top plate (or the turntable's top face) and ``Gear.proxies`` leaves
+    out; up to local height ``top`` here. A stopgap until the part's own proxies have them."""
+    r, m = part.pitch_radii, float(part.module)
+    d = np.array([np.cos(part.heading), 0.0, np.sin(part.heading)])
+    out, at = [], 0.0
+    for i in range(max(1, len(part.spur))):
+        if i:
+            at += part.centre_distances[i - 1]
+        lo = r[0] - 2 * m if i == 0 else part.spur_height - FAB.plate / 2 - 1.0
+        if top > lo:
+            out.append(px.cylinder(f"shaft_{i}", at * d + [0.0, (lo + top) / 2, 0.0],
+                                   [0, 1.0, 0], AXLE_D / 2, top - lo, n))
+    return out
+
+
+def axle_diameter(design: Design, axis: str) -> float:
+    """The axle's diameter as ``cadtoy/cad/build.py`` chooses it: 4 mm where a belt pulley of
+    12 mm or less sits on it, else 6 mm."""
+    for p in design.parts:
+        if p.type == "belt_pulley" and (p.axis == axis and p.part.d1 <= 12
+                                        or p.to_axis == axis and p.part.d2 <= 12):
+            return SMALL_AXLE_D
+    return AXLE_D
+
+
+def support_body(toy: Toy, a: AxisState, ext: tuple[float, float], d: float,
+                 frames: int) -> Body:
+    """What ``cadtoy/cad/layout.py`` builds to hold axis ``a``'s axle (diameter ``d``) whose
+    parts span world x ``ext`` (lo, hi): the axle between its supports, at a side wall its
+    collar (and the wall's boss), else an auxiliary wall on its foot just beyond the parts."""
+    pr = toy.printer
+    t = WALL
+    bmin, bmax = toy.box.min, toy.box.min + toy.box.size
+    lo_in, hi_in = bmin[0] + t, bmax[0] - t
+    floor = bmin[1] + t
+    collar_r = (d + pr.hole_clearance) / 2 + max(2 * pr.min_wall, 3.75)
+    reach = BOSS + 2 * pr.clearance + COLLAR_W
+    out, ends = [], []
+    for sign, inner, x_end, e in ((1.0, lo_in, a.x_lo, ext[0]), (-1.0, hi_in, a.x_hi, ext[1])):
+        near = sign * (e - inner)
+        if near < 2 * t + AUX_FOOT or sign * (x_end - inner) <= t:  # at the side wall
+            ends.append(inner)
+            x0, x1 = sorted((inner, inner + sign * reach))
+            out.append(px.cylinder(f"collar{len(ends)}", [(x0 + x1) / 2, a.y, a.z], [1, 0, 0],
+                                   collar_r, x1 - x0, frames))
+            continue
+        xw = float(np.clip(e - sign * (pr.clearance + t / 2 + 1.0), lo_in + AUX_FOOT / 2,
+                           hi_in - AUX_FOOT / 2))
+        ends.append(xw - sign * t / 2)
+        z0 = max(bmin[2] + t, a.z - AUX_MARGIN)
+        z1 = min(bmax[2] - t, a.z + AUX_MARGIN)
+        top = min(bmax[1] - t, a.y + AUX_MARGIN)
+        out.append(_static_box(f"aux_wall{len(ends)}", [xw - t / 2, floor, z0],
+                               [xw + t / 2, top, z1], frames))
+        out.append(_static_box(f"aux_foot{len(ends)}", [xw - AUX_FOOT / 2, floor, z0],
+                               [xw + AUX_FOOT / 2, floor + t, z1], frames))
+    x0, x1 = ends
+    if x1 > x0:
+        out.append(px.cylinder("axle", [(x0 + x1) / 2, a.y, a.z], [1, 0, 0], d / 2, x1 - x0,
+                               frames))
+    return Body(out, np.zeros(3))
 
 
 def ignored_pairs(toy: Toy, design: Design) -> frozenset[tuple[str, str]]:
@@ -54,6 +154,27 @@ def ignored_pairs(toy: Toy, design: Design) -> frozenset[tuple[str, str]]:
         parent = toy.component(child).parent
         if child in by_comp and parent in by_comp:
             pairs.add(tuple(sorted((by_comp[child], by_comp[parent]))))
+    return frozenset(pairs)
+
+
+def is_static(name: str) -> bool:
+    """A collision body of the box or what holds the axles, not a part."""
+    return name in (BOX, TOP) or name.startswith(SUPPORT)
+
+
+def static_pairs(design: Design, names) -> frozenset[tuple[str, str]]:
+    """Pairs of bodies ``names`` that are not tested: the box, the top plate and the supports
+    among themselves (the CAD drills auxiliary walls for every axle through them), each axis'
+    supports with the parts mounted on it, and a gear train (whose supports stand through
+    the plate) with the top plate."""
+    statics = sorted(n for n in names if is_static(n))
+    pairs = {(a, b) for i, a in enumerate(statics) for b in statics[i + 1:]}
+    for p in design.parts:
+        for axis in (p.axis, p.to_axis):
+            if axis is not None:
+                pairs.add(tuple(sorted((p.name, SUPPORT + axis))))
+        if p.type == "gear_train":
+            pairs.add(tuple(sorted((p.name, TOP))))
     return frozenset(pairs)
 
 
@@ -105,8 +226,12 @@ class Evaluator:
         self.handles = {h.component: h for h in toy.handles}
         self.p_star = {h.component: h.point for h in toy.handles}
         self.target_handle = np.stack([h.target(toy) for h in toy.handles])
-        self.box_body = box_body(toy, len(range(0, toy.frames, stride)))
+        self.n_search = len(range(0, toy.frames, stride))
+        self.box_body = box_body(toy, self.n_search)
         self.full_box_body = self.box_body if stride == 1 else box_body(toy)
+        self.top_body = top_body(toy, self.n_search)
+        self.full_top_body = self.top_body if stride == 1 else top_body(toy)
+        self._supports: dict[tuple, Body] = {}
         self.t_target = np.stack([c.motion.t for c in toy.components])
         self.R_target = np.stack([c.motion.R for c in toy.components])
         self._theta: dict[tuple, np.ndarray] = {}
@@ -136,16 +261,24 @@ class Evaluator:
             q = previous.design.part(p.name)
             if q.part is p.part and self.theta(previous.design, q.axis) is theta:
                 return previous.world.bodies[p.name].moved(design.offset(p))
-        return Body(p.part.proxies(theta[::stride or self.stride]), design.offset(p))
+        theta = theta[::stride or self.stride]
+        proxies = p.part.proxies(theta)
+        if p.type == "gear":
+            top = max(float(p.part.height), self.toy.box.max[1] - design.axis(p.axis).y)
+            proxies = proxies + gear_shafts(p.part, top, len(theta))
+        return Body(proxies, design.offset(p))
 
     def rescored(self, e: Evaluation) -> Evaluation:
         """``e`` with its collisions and layout cost measured on every frame (its motions and
         IK kept): the check of a design found with ``stride`` > 1."""
         world = CollisionWorld(ignored=self.ignored)
         world.set(BOX, self.full_box_body)
+        world.set(TOP, self.full_top_body)
         for p in e.design.parts:
             world.set(p.name, self.body(e.design, p, stride=1))
-        depths = world.depths(e.design.merged_pairs | ignored_pairs(self.toy, e.design))
+        self.place_supports(e.design, world, self.toy.frames)
+        depths = world.depths(e.design.merged_pairs | ignored_pairs(self.toy, e.design)
+                              | static_pairs(e.design, world.bodies))
         terms = self.terms(e.design, e.sim, e.motions, depths, world)
         return Evaluation(e.design, e.motions, e.sim, terms, depths, world, e.problems, e.excess)
 
@@ -199,15 +332,41 @@ class Evaluator:
         else:
             world = CollisionWorld(ignored=self.ignored)
             world.set(BOX, self.box_body)
+            world.set(TOP, self.top_body)
+        names = {p.name for p in design.parts}
         for name in list(world.bodies):
-            if name != BOX and name not in {p.name for p in design.parts}:
+            if not is_static(name) and name not in names:
                 world.remove(name)
         for p in design.parts:
             if p.name not in same:
                 world.set(p.name, self.body(design, p, previous))
-        depths = world.depths(design.merged_pairs | ignored_pairs(self.toy, design))
+        self.place_supports(design, world, self.n_search)
+        depths = world.depths(design.merged_pairs | ignored_pairs(self.toy, design)
+                              | static_pairs(design, world.bodies))
         terms = self.terms(design, sim, motions, depths, world)
         return Evaluation(design, motions, sim, terms, depths, world, tuple(problems), excess)
+
+    def place_supports(self, design: Design, world: CollisionWorld, frames: int) -> None:
+        """Set each axis' support body (`support_body`) in ``world`` for the x extent its
+        parts' bodies span (rounded out to 0.5 mm), reusing the body built for the same axis,
+        extent and axle; an axis without parts has none (the CAD builds no axle)."""
+        for a in design.axes:
+            name = SUPPORT + a.name
+            on = [world.bodies[p.name].swept[:, 0] for p in design.on_axis(a.name)]
+            if not on:
+                if name in world.bodies:
+                    world.remove(name)
+                continue
+            ext = (np.floor(2 * min(e[0] for e in on)) / 2,
+                   np.ceil(2 * max(e[1] for e in on)) / 2)
+            key = (a, ext, axle_diameter(design, a.name), frames)
+            body = self._supports.get(key)
+            if body is None:
+                if len(self._supports) > 1024:
+                    self._supports.clear()
+                body = self._supports[key] = support_body(self.toy, a, ext, key[2], frames)
+            if world.bodies.get(name) is not body:
+                world.set(name, body)
 
     def off_parent_axis(self, component: str, point: np.ndarray) -> float:
         """Distance (mm) of a decomposed component's handle from its parent's hinge axis: a

@@ -197,8 +197,9 @@ class Proposals:
             if not (lo[1] + margin[1] < y < hi[1] - margin[1]
                     and lo[2] + margin[2] < z < hi[2] - margin[2]):
                 return None
-            return rebelt(design.with_axis(dataclasses.replace(a, y=float(y), z=float(z))),
-                          a.name)
+            moved = rebelt(design.with_axis(dataclasses.replace(a, y=float(y), z=float(z))),
+                           a.name)
+            return self.follow(design, moved, a.name)
         pool = [q for q in design.parts if q.name in focus] if focus else list(design.parts)
         p = pool[int(self.rng.integers(len(pool)))]
         a = design.axis(p.axis)
@@ -211,6 +212,26 @@ class Proposals:
             if q.name in group:  # merged gear systems move together
                 design = design.with_part(q.replace(s=q.s + ds))
         return design
+
+    def follow(self, old: Design, new: Design, axis: str) -> Design:
+        """After ``axis`` moved (``old`` -> ``new``), refit every part on it that drives a
+        handle (not a slotted one) so its handle keeps its old attachment point: all of its
+        parameters, a few Levenberg-Marquardt steps towards that point's target seen from the
+        new mount. A part whose refit breaks its own constraints keeps its shape."""
+        if not self.constrained:
+            return new
+        theta = new.axis(axis).angles(self.toy.times)
+        step = max(1, len(theta) // REFIT_FRAMES)
+        for p in new.parts:
+            if p.axis != axis or p.drives is None or self._connection(p) == "slotted" or (
+                    not p.part.names()):
+                continue
+            target = self.target(old, old.part(p.name)) + old.offset(p) - new.offset(p)
+            lo, hi = self.bounds(p.part)
+            part = refine(p.part, -1, target[::step], theta[::step], lo, hi)
+            if not part.violations():
+                new = new.with_part(p.replace(part=part))
+        return new
 
     # --- topology -------------------------------------------------------------------------
     def type_change(self, design: Design) -> tuple[str, PlacedPart] | None:

@@ -93,6 +93,8 @@ def report(s: Synthesis, seconds: dict[str, float], cad_checks: dict | None) -> 
         "cost": {"total": best.terms.total, "motion": best.terms.motion,
                  "layout": best.terms.layout, "topology": best.terms.topology},
         "collisions": best.collisions,
+        "collision_pairs": [{"parts": list(pair), "depth_mm": round(depth, 3)}
+                            for pair, depth in sorted(best.depths.items())],
         "feasible": best.feasible,
         "components": {k: v.as_dict() for k, v in errors.items()},
         "parts": [{"name": p.name, "type": p.type, "follower": p.part.follower,
@@ -151,7 +153,8 @@ def run_synth(toy: Toy, out: Path, seed: int | None, iterations: int | None, no_
           + (f", worst rms error {worst[1].rms_error_mm:.3g} mm ({worst[0]})" if worst else "")
           + f", {time.perf_counter() - started:.1f} s")
     if not feasible:
-        print(f"cadtoy: no feasible design found ({'; '.join(s.best.problems) or 'collisions'});"
-              f" the report is in {out}", file=sys.stderr)
+        clashes = ", ".join(" vs ".join(pair) for pair in sorted(s.best.depths))
+        print(f"cadtoy: no feasible design found ({'; '.join(s.best.problems) or 'collisions'}"
+              f"{': ' + clashes if clashes else ''}); the report is in {out}", file=sys.stderr)
         return 3
     return 0

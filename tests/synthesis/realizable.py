@@ -55,10 +55,11 @@ KNOWN = {  # one known part of each type, its follower and a few shape values
     "ellipse_cam": dict(follower="translating_flat", a=24.0, b=16.0, e=6.0, rod=60.0),
     "snail_cam": dict(follower="translating_roller", rod=60.0),
     "double_cam": dict(follower="translating_flat", rod=60.0),
-    "crank_slider": dict(follower="coupler"),
-    "quick_return": dict(follower="slider_z"),
+    # a short rod: the default one (50 mm) stands the guide through the top plate
+    "crank_slider": dict(follower="coupler", l=30.0),
+    "quick_return": dict(follower="slider_z", guide=60.0),  # 90 stands through the top
     "gear": dict(follower="turntable"),
-    "belt_pulley": dict(follower="crank"),
+    "belt_pulley": dict(follower="crank", dist=30.0, radius=10.0),  # crank disc under the top
 }
 
 
