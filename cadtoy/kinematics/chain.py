@@ -154,10 +154,20 @@ def joint_motion(joint: Joint, values: np.ndarray) -> RigidMotion:
     a = joint.axis
     if joint.type == "slider":
         return RigidMotion(np.broadcast_to(np.eye(3), (len(values), 3, 3)), np.outer(values, a))
-    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    eye, K, KK = _rodrigues(tuple(np.asarray(a, float).tolist()))
     s, c = np.sin(values)[:, None, None], np.cos(values)[:, None, None]
-    R = np.eye(3) + s * K + (1 - c) * (K @ K)
+    R = eye + s * K + (1 - c) * KK
     return RigidMotion(R, joint.origin - R @ joint.origin)
+
+
+@lru_cache(maxsize=256)
+def _rodrigues(a: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(I, K, K @ K) of Rodrigues' formula for the unit axis ``a``, once per axis."""
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    out = (np.eye(3), K, K @ K)
+    for m in out:
+        m.flags.writeable = False
+    return out
 
 
 def slot_direction(joint: Joint, point: np.ndarray) -> np.ndarray:

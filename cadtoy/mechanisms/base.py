@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cache, cached_property
 from typing import ClassVar, Self
 
 import numpy as np
@@ -120,6 +120,11 @@ def check_choice(label: str, value, allowed) -> None:
         raise ValueError(f"{label} = {value!r} is not supported; use one of {tuple(allowed)}")
 
 
+@cache
+def _field_names(cls: type) -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(cls))
+
+
 def wrap(a):
     """Angles to [-π, π)."""
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
@@ -176,13 +181,20 @@ class Part:
         if v.shape != (len(names),):
             raise ValueError(f"{self.TYPE}: vector has shape {v.shape}, expected ({len(names)},)"
                              f" for {names}")
-        return dataclasses.replace(self, **{n: float(x) for n, x in zip(names, v, strict=True)})
+        # dataclasses.replace without re-running __init__: only continuous values change, and
+        # the checks in __post_init__ are of the discrete fields (the annealer's inner loop)
+        new = object.__new__(type(self))
+        state = new.__dict__
+        for f in _field_names(type(self)):
+            state[f] = self.__dict__[f]
+        state.update(zip(names, v.tolist(), strict=True))
+        return new
 
     def batch(self, V: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Parameters as (B, 1) arrays: rows of ``V`` (B, P), or this part's own values (B = 1)."""
         if V is None:
             V = self.vector()[None]
-        return {n: V[:, i, None] for i, n in enumerate(self.names())}
+        return dict(zip(self.names(), V.T[:, :, None], strict=True))
 
     # --- kinematics -----------------------------------------------------------------------
     def _handles(self, p: dict[str, np.ndarray], theta: np.ndarray) -> np.ndarray:

@@ -280,8 +280,7 @@ def slider_proxies(S: np.ndarray, u: np.ndarray, centre: np.ndarray, stroke: flo
                    centre[1] - half[1] - pad])
     hi = np.array([x_b + L.sleeve + L.back + pad, centre[0] + half[0] + pad,
                    centre[1] + half[1] + pad])
-    guide = px.Proxy("guide", "box", tuple(hi - lo), np.broadcast_to(np.eye(3), (n, 3, 3)),
-                     np.broadcast_to((lo + hi) / 2, (n, 3)), static=True)
+    guide = px.fixed_box("guide", lo, hi, n)
     x0, x1 = min(pin_tip, x_b - L.block[2] / 2) - pad, x_b + L.block[2] / 2 + pad
     block = px.Proxy("slider", "box", (x1 - x0, L.block[0] + 2 * pad, L.block[1] + 2 * pad),
                      _box_along(u, n), np.column_stack([np.full(n, (x0 + x1) / 2), S]))
@@ -300,4 +299,4 @@ def peg_proxies(end: np.ndarray, x_from: float, radius: float = LINK.peg) -> lis
 
 def lowest(proxies: list[px.Proxy]) -> float:
     """The lowest local y any of ``proxies`` reaches over the frames, mm."""
-    return float(min(p.aabb()[:, 0, 1].min() for p in proxies))
+    return min((p.extent(1)[0] for p in proxies), default=np.inf)

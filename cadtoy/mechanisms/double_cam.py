@@ -11,8 +11,16 @@ from typing import ClassVar
 import numpy as np
 
 from cadtoy.mechanisms.base import FAB, ParamSpec, wrap
-from cadtoy.mechanisms.ellipse_cam import axle_distance, fit_support, max_radius, support
+from cadtoy.mechanisms.ellipse_cam import (
+    axle_distance,
+    fit_support,
+    max_radius,
+    support,
+    support_cs,
+)
 from cadtoy.mechanisms.followers import GRID, Cam
+
+GRID_COS, GRID_SIN = np.cos(GRID), np.sin(GRID)
 
 MIN_RISE = 1.0  # mm each lobe must stand above the other ellipse
 MIN_ARC = 60.0  # degrees of the turn each lobe must carry the follower
@@ -69,7 +77,8 @@ class DoubleCam(Cam):
                           max_radius(p["a2"], p["b2"], p["e2"]))[:, 0]
 
     def _margins(self, p):
-        h1, h2 = self._lobes(p, GRID)
+        h1 = support_cs(p["a1"], p["b1"], p["e1"], GRID_COS, GRID_SIN)
+        h2 = support(p["a2"], p["b2"], p["e2"], GRID + p["delta"])
         out = {
             "hub1": axle_distance(p["a1"], p["b1"], p["e1"])[:, 0] - FAB.hub,
             "hub2": axle_distance(p["a2"], p["b2"], p["e2"])[:, 0] - FAB.hub,

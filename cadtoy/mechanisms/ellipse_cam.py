@@ -24,7 +24,11 @@ from cadtoy.mechanisms.followers import GRID, TRANSLATING_PRESSURE, Cam
 
 def support(a, b, e, psi):
     """Support of the ellipse in the direction at angle psi from its ``a`` axis."""
-    c, s = np.cos(psi), np.sin(psi)
+    return support_cs(a, b, e, np.cos(psi), np.sin(psi))
+
+
+def support_cs(a, b, e, c, s):
+    """``support`` from the direction's cosine ``c`` and sine ``s``."""
     return e * c + np.sqrt((a * c) ** 2 + (b * s) ** 2)
 
 

@@ -74,10 +74,14 @@ class _Problem:
         self.x0 = part.vector()
         self.lo, self.hi = lo[free], hi[free]
         self.span = np.maximum(self.hi - self.lo, 1e-9)
+        self.all_free = list(free) == list(range(len(self.x0)))
         self.evals = 0
         self.best = (np.inf, None)
+        self._eye = np.eye(len(free)) * 1e-7
 
     def full(self, U: np.ndarray) -> np.ndarray:
+        if self.all_free:
+            return self.lo + U * self.span
         V = np.repeat(self.x0[None], len(U), 0)
         V[:, self.free] = self.lo + U * self.span
         return V
@@ -95,7 +99,7 @@ class _Problem:
         return np.where(np.isfinite(g), g, -1e3)
 
     def stencil(self, u: np.ndarray, h: float = 1e-7) -> np.ndarray:
-        E = np.eye(len(u)) * h
+        E = self._eye if h == 1e-7 and len(u) == len(self._eye) else np.eye(len(u)) * h
         return np.vstack([u, u + E, u - E])
 
     def objective(self, u, grad):

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import cached_property
 from typing import ClassVar
 
 import numpy as np
@@ -36,12 +37,20 @@ FOLLOWER_PARAMS = {
     "helical": ("rod", "spin_radius", "spin_phase", "spin_module"),
 }
 GRID = np.linspace(0.0, 2 * np.pi, 120, endpoint=False)  # cam angles where margins are checked
+_GRID_COS, _GRID_SIN = np.cos(-GRID), np.sin(-GRID)
 TRANSLATING_PRESSURE = 30.0  # degrees
 # shortest printed translating followers (cadtoy/cad/cams.py): a roller's fork above its
 # centre (clearance 0.3 + cheek 2.4) and one rod width, mm; a flat foot (3) and a rod width
 ROLLER_FORK = 0.3 + 2.4 + FAB.bar + 0.1
 FLAT_ROD = 3.0 + FAB.bar + 0.5
 ROCKER_PRESSURE = 35.0
+
+
+def _columns(x, y, z, shape) -> np.ndarray:
+    """(*shape, 3) points from coordinates broadcast to ``shape`` (B, N)."""
+    out = np.empty((*shape, 3))
+    out[..., 0], out[..., 1], out[..., 2] = x, y, z
+    return out
 
 
 def lever_elevation(dy, w, ball):
@@ -131,8 +140,15 @@ class Cam(Part):
 
     @property
     def profile(self) -> np.ndarray:
-        """(M, 2) closed profile polyline (y, z) in the cam's own frame (psi = 0), mm."""
-        return self.outline()
+        """(M, 2) closed profile polyline (y, z) in the cam's own frame (psi = 0), mm
+        (read-only: computed once per part)."""
+        return self._profile
+
+    @cached_property
+    def _profile(self) -> np.ndarray:
+        pts = self.outline()
+        pts.flags.writeable = False
+        return pts
 
     # --- kinematics -----------------------------------------------------------------------
     @property
@@ -168,17 +184,17 @@ class Cam(Part):
         f = self.follower
         if f in ("translating_flat", "translating_roller"):
             y = p["rod"] + self._lift(p, psi)
-            return np.stack(np.broadcast_arrays(p["ox"], y, p["oz"]), -1)
+            return _columns(p["ox"], y, p["oz"], y.shape)
         if f == "helical":
             y = p["rod"] + self._lift(p, psi)
             chi = float(self.spin_ratio) * theta + p["spin_phase"]
             r = p["spin_radius"]
-            return np.stack([r * np.sin(chi), y, r * np.cos(chi)], -1)
+            return _columns(r * np.sin(chi), y, r * np.cos(chi), y.shape)
         a = self._rocker_angle(p, psi) + p["arm_angle"]
         c, s = p["arm"] * np.cos(a), p["arm"] * np.sin(a)
         if f == "rocker_z":
-            return np.stack(np.broadcast_arrays(p["pivot_x"] + c, p["pivot_y"] + s, p["oz"]), -1)
-        return np.stack(np.broadcast_arrays(p["ox"], p["pivot_y"] + c, p["pivot_z"] + s), -1)
+            return _columns(p["pivot_x"] + c, p["pivot_y"] + s, p["oz"], c.shape)
+        return _columns(p["ox"], p["pivot_y"] + c, p["pivot_z"] + s, c.shape)
 
     def _rotations(self, p, theta):
         f = self.follower
@@ -285,11 +301,14 @@ class Cam(Part):
     @property
     def face_halfwidth(self) -> float:
         """Flat face: half width the face needs to hold the contact point over a turn, mm."""
+        return self._face_halfwidth
+
+    @cached_property
+    def _face_halfwidth(self) -> float:
         prof = self.profile
-        a = -GRID
-        yv = np.cos(a)[:, None] * prof[:, 0] - np.sin(a)[:, None] * prof[:, 1]
-        zv = np.sin(a)[:, None] * prof[:, 0] + np.cos(a)[:, None] * prof[:, 1]
-        return float(np.abs(zv[np.arange(len(a)), yv.argmax(1)]).max())
+        c, s = _GRID_COS, _GRID_SIN
+        i = (c[:, None] * prof[:, 0] - s[:, None] * prof[:, 1]).argmax(1)
+        return float(np.abs(s * prof[i, 0] + c * prof[i, 1]).max())
 
     # --- envelope -------------------------------------------------------------------------
     def proxies(self, theta) -> list[px.Proxy]:

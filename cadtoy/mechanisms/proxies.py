@@ -8,6 +8,7 @@ The conventions follow python-fcl (``fcl.Box`` side lengths, ``fcl.Cylinder`` al
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -50,9 +51,50 @@ class Proxy:
         return self.vertices
 
     def aabb(self) -> np.ndarray:
-        """(N, 2, 3) axis-aligned min and max corners per frame, local part frame."""
-        pts = np.einsum("nij,pj->npi", self.R, self.local_points()) + self.t[:, None, :]
-        return np.stack([pts.min(1), pts.max(1)], axis=1)
+        """(N, 2, 3) axis-aligned min and max corners per frame, local part frame: the bounds
+        of ``local_points`` (in closed form for boxes and cylinders, whose points are
+        symmetric about the centre; a static proxy is bounded once)."""
+        R = self.R[:1] if self.static else self.R
+        t = self.t[:1] if self.static else self.t
+        if self.kind == "convex":
+            pts = np.matmul(R, np.asarray(self.vertices, float).T) + t[:, :, None]
+            box = np.stack([pts.min(2), pts.max(2)], axis=1)
+        else:
+            half = self._half(R)
+            box = np.stack([t - half, t + half], axis=1)
+        return np.broadcast_to(box, (len(self.t), 2, 3)) if self.static else box
+
+    def _half(self, R: np.ndarray) -> np.ndarray:
+        """(N, 3) half extents of a box or cylinder (outer 16-gon) posed by ``R`` (N, 3, 3)
+        along each axis of the part frame; ``R`` may also be rows (N, 3) of one axis, giving
+        (N,)."""
+        if self.kind == "box":
+            return np.abs(R) @ (np.asarray(self.dims) / 2)
+        r, length = self.dims
+        ring = _RING * (r / np.cos(np.pi / 16))  # (2, 16): the 16-gon is symmetric
+        return (R[..., :2] @ ring).max(-1) + np.abs(R[..., 2]) * (length / 2)
+
+    def extent(self, axis: int) -> tuple[float, float]:
+        """(lo, hi) of the solid along part-frame ``axis`` (0, 1, 2) over every frame, mm: the
+        same numbers as ``aabb()[:, :, axis]``'s min and max, without the other axes."""
+        if self.static and self.kind == "box":  # one frame: plain floats
+            c = float(self.t[0, axis])
+            half = sum(abs(r) * h / 2 for r, h in zip(self.R[0, axis].tolist(), self.dims,
+                                                      strict=True))
+            return c - half, c + half
+        R = self.R[:1] if self.static else self.R
+        t = (self.t[:1] if self.static else self.t)[:, axis]
+        if self.kind == "convex":
+            s = R[:, axis] @ np.asarray(self.vertices, float).T + t[:, None]
+            return float(s.min()), float(s.max())
+        half = self._half(R[:, axis])
+        return float((t - half).min()), float((t + half).max())
+
+
+_EYE = np.eye(3)
+_EYE.flags.writeable = False
+_A16 = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+_RING = np.array([np.cos(_A16), np.sin(_A16)])  # (2, 16) unit 16-gon, a cylinder's ring
 
 
 def frame_from_z(axis: np.ndarray) -> np.ndarray:
@@ -65,18 +107,50 @@ def frame_from_z(axis: np.ndarray) -> np.ndarray:
     return np.stack([x, np.cross(z, x), z], axis=-1)
 
 
+@lru_cache(maxsize=256)
+def _fixed_frame(axis: tuple[float, float, float]) -> np.ndarray:
+    R = frame_from_z(np.array(axis))
+    R.flags.writeable = False
+    return R
+
+
+@lru_cache(maxsize=1024)
+def _frames(axis: tuple[float, float, float] | None, n: int) -> np.ndarray:
+    R = _EYE if axis is None else _fixed_frame(axis)
+    return np.broadcast_to(R, (n, 3, 3))
+
+
+def fixed_frame(axis, n: int) -> np.ndarray:
+    """(n, 3, 3) read-only: ``frame_from_z(axis)`` of one direction ``axis`` (3,) in every
+    frame (computed once per direction and frame count)."""
+    a = np.asarray(axis, float)
+    return _frames((float(a[0]), float(a[1]), float(a[2])), n)
+
+
+def _repeat(point, n: int) -> np.ndarray:
+    """(n, 3): the point (3,) in every frame."""
+    out = np.empty((n, 3))
+    out[:] = point
+    return out
+
+
 def cylinder(name: str, centre, axis, radius: float, length: float, n: int) -> Proxy:
     """A cylinder turning about its own axis (static): ``centre`` (3,), ``axis`` (3,)."""
-    R = np.broadcast_to(frame_from_z(axis), (n, 3, 3))
-    t = np.broadcast_to(np.asarray(centre, float), (n, 3))
-    return Proxy(name, "cylinder", (float(radius), float(length)), R, t, static=True)
+    return Proxy(name, "cylinder", (float(radius), float(length)), fixed_frame(axis, n),
+                 _repeat(centre, n), static=True)
 
 
 def moving_cylinder(name: str, centre: np.ndarray, axis, radius: float, length: float) -> Proxy:
     """A cylinder along fixed ``axis`` (3,) whose centre moves, ``centre`` (N, 3)."""
-    n = len(centre)
-    R = np.broadcast_to(frame_from_z(axis), (n, 3, 3))
-    return Proxy(name, "cylinder", (float(radius), float(length)), R, np.asarray(centre, float))
+    return Proxy(name, "cylinder", (float(radius), float(length)),
+                 fixed_frame(axis, len(centre)), np.asarray(centre, float))
+
+
+def fixed_box(name: str, lo, hi, n: int) -> Proxy:
+    """An axis-aligned box from corner ``lo`` to ``hi`` (3,) that never moves (static)."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    return Proxy(name, "box", tuple((hi - lo).tolist()), _frames(None, n),
+                 _repeat((lo + hi) / 2, n), static=True)
 
 
 def segment_box(name: str, p0: np.ndarray, p1: np.ndarray, normal, width: float,
@@ -84,14 +158,42 @@ def segment_box(name: str, p0: np.ndarray, p1: np.ndarray, normal, width: float,
     """A bar from ``p0`` to ``p1`` (N, 3) each, ``thickness`` along ``normal`` (3,) (kept
     perpendicular to the bar), ``width`` across; ``pad`` added at both ends. The bar keeps its
     longest length in every frame, centred on the segment's midpoint."""
-    d = p1 - p0
-    length = np.linalg.norm(d, axis=1)
-    x = d / np.maximum(length, 1e-9)[:, None]
-    z = np.asarray(normal, float) - (x @ np.asarray(normal, float))[:, None] * x
-    z /= np.linalg.norm(z, axis=1, keepdims=True)
-    R = np.stack([x, np.cross(z, x), z], axis=-1)
+    R, length = _bar_frames(p1 - p0, np.asarray(normal, float))
     size = (float(length.max() + 2 * pad), float(width), float(thickness))
     return Proxy(name, "box", size, R, (p0 + p1) / 2)
+
+
+def segment_boxes(bars: list[tuple]) -> list[Proxy]:
+    """``segment_box`` for several bars over the same N frames at once: ``bars`` holds
+    (name, p0, p1, normal, width, thickness, pad) tuples as its arguments."""
+    if not bars:
+        return []
+    p0 = np.stack([b[1] for b in bars])
+    p1 = np.stack([b[2] for b in bars])
+    normals = np.array([b[3] for b in bars], float)[:, None, :]
+    R, length = _bar_frames(p1 - p0, normals)
+    t = (p0 + p1) / 2
+    longest = length.max(1).tolist()
+    return [Proxy(name, "box", (longest[k] + 2 * pad, float(width), float(thickness)), R[k], t[k])
+            for k, (name, _, _, _, width, thickness, pad) in enumerate(bars)]
+
+
+def _bar_frames(d: np.ndarray, normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rotations (..., 3, 3) with x along ``d`` (..., 3) and z along ``normal`` (broadcast
+    to d) made perpendicular to it, and the lengths of d (...)."""
+    length = np.sqrt((d * d).sum(-1))
+    x = d / np.maximum(length, 1e-9)[..., None]
+    z = normal - (x * normal).sum(-1)[..., None] * x
+    z /= np.sqrt((z * z).sum(-1))[..., None]
+    R = np.empty(d.shape + (3,))
+    R[..., 0] = x
+    R[..., 2] = z
+    x0, x1, x2 = x[..., 0], x[..., 1], x[..., 2]
+    z0, z1, z2 = z[..., 0], z[..., 1], z[..., 2]
+    R[..., 0, 1] = z1 * x2 - z2 * x1  # z × x
+    R[..., 1, 1] = z2 * x0 - z0 * x2
+    R[..., 2, 1] = z0 * x1 - z1 * x0
+    return R, length
 
 
 def prism_x(name: str, polygon: np.ndarray, thickness: float, angles: np.ndarray) -> Proxy:

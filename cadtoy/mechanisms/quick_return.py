@@ -14,6 +14,7 @@ moves along v by guide * tan(psi) (handle = P + (guide + ext) a + (lat + guide t
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import ClassVar
 
 import numpy as np
@@ -29,6 +30,7 @@ from cadtoy.mechanisms.crank_slider import (
     slider_proxies,
 )
 
+_ALONG, _ACROSS = np.linspace(-1, 1, 41), np.linspace(-1, 1, 9)
 OUTPUT_PARAMS = {"lever_tip": ("arm", "arm_angle"), "slider_z": ("guide", "ext", "lat")}
 
 
@@ -79,25 +81,47 @@ class QuickReturn(Part):
                 ParamSpec("guide", -1.5 * Y, 1.5 * Y), ParamSpec("ext", -Y, 1.5 * Y),
                 ParamSpec("lat", -Z / 2, Z / 2)]
 
+    def _slope(self, p, theta):
+        """(r sin chi, d + r cos chi) (B, N): psi = atan2 of them, tan psi their ratio."""
+        chi = theta + p["phase"] - p["pivot"] - np.pi
+        return p["r"] * np.sin(chi), p["d"] + p["r"] * np.cos(chi)
+
+    def _angles(self, p, theta):
+        """Lever angle psi from a (B, N), and the pivot direction's cos and sin (B, 1)."""
+        b = p["pivot"]
+        return np.arctan2(*self._slope(p, theta)), np.cos(b), np.sin(b)
+
     def _lever(self, p, theta):
         """Lever angle psi from a (B, N); pivot P (B, 1, 2); a and v (B, 1, 2)."""
-        b = p["pivot"]
-        w = np.stack([np.cos(b), np.sin(b)], -1)
-        a, v = -w, np.stack([np.sin(b), -np.cos(b)], -1)
-        chi = theta + p["phase"] - b - np.pi
-        psi = np.arctan2(p["r"] * np.sin(chi), p["d"] + p["r"] * np.cos(chi))
-        return psi, p["d"][..., None] * w, a, v
+        psi, c, s = self._angles(p, theta)
+        w = np.stack([c, s], -1)
+        return psi, p["d"][..., None] * w, -w, np.stack([s, -c], -1)
 
     def _handles(self, p, theta):
-        psi, P, a, v = self._lever(p, theta)
         if self.follower == "lever_tip":
-            ang = np.arctan2(a[..., 1], a[..., 0]) + psi + p["arm_angle"]
-            yz = P + p["arm"][..., None] * np.stack([np.cos(ang), np.sin(ang)], -1)
-        else:
-            along = (p["guide"] + p["ext"])[..., None] * a
-            yz = P + along + (p["lat"] + p["guide"] * np.tan(psi))[..., None] * v
-        x = np.broadcast_to(p["ox"], yz.shape[:-1])
-        return np.concatenate([x[..., None], yz], -1)
+            return self._tip(p, *self._angles(p, theta))
+        num, den = self._slope(p, theta)
+        b = p["pivot"]
+        return self._tip(p, None, np.cos(b), np.sin(b), num / den)
+
+    def _tip(self, p, psi, c, s, tan=None):
+        """(B, N, 3) handles for lever angles ``psi`` (B, N) (or, for the slider, their
+        tangents ``tan``) and the pivot direction's cos ``c`` and sin ``s`` (B, 1): P = d (c,
+        s), a = -(c, s), v = (s, -c)."""
+        shape = (psi if tan is None else tan).shape
+        out = np.empty(shape + (3,))
+        out[..., 0] = p["ox"]
+        d = p["d"]
+        if self.follower == "lever_tip":
+            ang = np.arctan2(-s, -c) + psi + p["arm_angle"]
+            out[..., 1] = d * c + p["arm"] * np.cos(ang)
+            out[..., 2] = d * s + p["arm"] * np.sin(ang)
+        else:  # P + (guide + ext) a + (lat + guide tan psi) v
+            g = p["guide"] + p["ext"]
+            t = p["lat"] + p["guide"] * (np.tan(psi) if tan is None else tan)
+            out[..., 1] = d * c - g * c + t * s
+            out[..., 2] = d * s - g * s - t * c
+        return out
 
     def _rotations(self, p, theta):
         if self.follower == "slider_z":
@@ -176,28 +200,39 @@ class QuickReturn(Part):
     def _guide_geometry(self):
         """(P, a, v, centre, stroke) (2,), (2,), (2,), (2,), mm: the pivot, the lever's axis
         direction toward the crank, the guide's direction, the guide's centre and the
-        slider's travel."""
+        slider's travel (read-only arrays)."""
+        return self._geometry
+
+    @cached_property
+    def _geometry(self):
         _, P, a, v = self._lever(self.batch(), np.zeros(1))
         P, a, v = P[0, 0], a[0, 0], v[0, 0]
         stroke = 2 * abs(self.guide) * np.tan(self.swing)
-        return P, a, v, P + self.guide * a, float(stroke)
+        centre = P + self.guide * a
+        for x in (P, a, v, centre):
+            x.flags.writeable = False
+        return P, a, v, centre, float(stroke)
 
     def post_beyond_guide(self) -> bool:
         """True when the pivot post, standing on the floor under the pivot, would pass
         through the slider's sleeve or its link (the slider on the far side of the pivot from
         the axis, between it and the floor): the CAD then puts the post beyond the sleeve's
         plate along +x, where nothing of the slider is (the pivot pin gets longer)."""
+        return self._post_beyond
+
+    @cached_property
+    def _post_beyond(self) -> bool:
         if self.follower != "slider_z":
             return False
         L = LINK
         P, a, v, centre, stroke = self._guide_geometry()
         reach = (stroke + L.block[0]) / 2 + L.block[0] / 2 + 4.0 + L.link  # sleeve and link
-        s, t = np.meshgrid(np.linspace(-reach, reach, 41),
-                           np.linspace(-L.sleeve, L.sleeve, 9))
-        pts = centre + s.reshape(-1, 1) * v + t.reshape(-1, 1) * a
+        s = reach * _ALONG[:, None]  # a 41 x 9 grid over the sleeve and link
+        t = L.sleeve * _ACROSS
+        y = centre[0] + s * v[0] + t * a[0]
+        z = centre[1] + s * v[1] + t * a[1]
         room = L.post_margin + L.gap + L.pad
-        return bool(np.any((np.abs(pts[:, 1] - P[1]) <= room)
-                           & (pts[:, 0] <= P[0] + room)))
+        return bool(np.any((np.abs(z - P[1]) <= room) & (y <= P[0] + room)))
 
     def proxies(self, theta):
         """The solids ``cadtoy/cad/linkages.py`` builds (``LINK`` sizes): web 1, the slotted
@@ -207,26 +242,24 @@ class QuickReturn(Part):
         theta = np.asarray(theta, float)
         n = len(theta)
         L, pad = LINK, LINK.pad
-        psi, P, a, v = (t[0] for t in self._lever(self.batch(), theta))
-        P, a, v = P[0], a[0], v[0]
+        p = self.batch()
+        psi = self._angles(p, theta)[0][0]
+        end = self._handles(p, theta)[0]
+        P, a, v, centre, stroke = self._guide_geometry()
         ang = np.arctan2(a[1], a[0]) + psi
-        dirs = np.column_stack([np.zeros(n), np.cos(ang), np.sin(ang)])
+        dirs = np.zeros((n, 3))
+        dirs[:, 1], dirs[:, 2] = np.cos(ang), np.sin(ang)
         x_rod = L.x_rod
         P3 = np.tile([x_rod, *P], (n, 1))
         lo, hi = self.lever_span()
-        out = [crankshaft(self.r, n),
-               px.segment_box("lever", P3 + (lo + L.lever_width / 2) * dirs,
-                              P3 + (hi - L.lever_width / 2) * dirs, [1, 0, 0],
-                              L.lever_width + 2 * pad, L.rod + 2 * pad,
-                              pad=L.lever_width / 2 + pad)]
-        end = self.handle(theta)
+        X = [1.0, 0.0, 0.0]
+        lever = ("lever", P3 + (lo + L.lever_width / 2) * dirs,
+                 P3 + (hi - L.lever_width / 2) * dirs, X, L.lever_width + 2 * pad,
+                 L.rod + 2 * pad, L.lever_width / 2 + pad)
         post_x = L.x_web2 + L.web / 2 + L.gap
         if self.follower == "slider_z":
-            _, _, _, centre, stroke = self._guide_geometry()
             x_b = sleeve_x(L.x_web2 + L.web / 2, centre, v, stroke, L.web2_reach(self.r))
             S = P + self.guide * a + (self.guide * np.tan(psi))[:, None] * v
-            out += slider_proxies(S, v, centre, stroke, x_b, x_rod - L.rod / 2 + 0.5,
-                                  lowest(out))
             # the link: out of the sleeve's end along v, along a to the handle's level, back
             # along v to the handle, then a peg to its x
             rel = end[0, 1:] - S[0]
@@ -234,36 +267,45 @@ class QuickReturn(Part):
             out_v = side * ((stroke + L.block[0]) / 2 + L.block[0] / 2 + 4.0)
             corner = S + out_v * v
             turn = corner + (rel @ a) * a
-            def at(yz):
-                return np.column_stack([np.full(n, x_b), yz])
 
-            for k, (p0, p1) in enumerate(((S, corner), (corner, turn), (turn, end[:, 1:]))):
-                if np.linalg.norm(p1[0] - p0[0]) > 1e-6:
-                    out.append(px.segment_box(f"link{k}", at(p0), at(p1), [1, 0, 0],
-                                              L.link + 2 * pad, L.link + 2 * pad,
-                                              pad=3.0 + pad))
-            out += peg_proxies(end, x_b)
+            def at(yz):
+                xyz = np.empty((n, 3))
+                xyz[:, 0], xyz[:, 1:] = x_b, yz
+                return xyz
+
+            bars = [lever] + [(f"link{k}", at(p0), at(p1), X, L.link + 2 * pad,
+                               L.link + 2 * pad, 3.0 + pad)
+                              for k, (p0, p1) in enumerate(((S, corner), (corner, turn),
+                                                            (turn, end[:, 1:])))
+                              if np.linalg.norm(p1[0] - p0[0]) > 1e-6]
+            lever, *links = px.segment_boxes(bars)
+            out = [crankshaft(self.r, n), lever]
+            low = lowest(out)
+            more = slider_proxies(S, v, centre, stroke, x_b, x_rod - L.rod / 2 + 0.5, low)
+            more += links + peg_proxies(end, x_b)
             if self.post_beyond_guide():
                 post_x = x_b + L.sleeve + L.back + L.gap
         else:  # an arm on the lever to the handle, then a peg to its x
-            out.append(px.segment_box("arm", P3, np.column_stack([np.full(n, x_rod),
-                                                                  end[:, 1:]]), [1, 0, 0],
-                                      8.0 + 2 * pad, L.rod + 2 * pad, pad=4.0 + pad))
-            out += peg_proxies(end, x_rod)
-        out.append(self._pivot_post(post_x, lowest(out), n))
+            tip = end.copy()
+            tip[:, 0] = x_rod
+            lever, arm = px.segment_boxes([lever, ("arm", P3, tip, X, 8.0 + 2 * pad,
+                                                   L.rod + 2 * pad, 4.0 + pad)])
+            out = [crankshaft(self.r, n), lever]
+            low = lowest(out)
+            more = [arm] + peg_proxies(end, x_rod)
+        out += more
+        out.append(self._pivot_post(post_x, min(low, lowest(more)), n))
         return out
 
     def _pivot_post(self, x0: float, low: float, n: int) -> px.Proxy:
         """The post holding the pivot pin (x from ``x0``): a block round the pin standing on
         the floor in CAD; here down past the part's lowest point ``low``."""
         L, pad = LINK, LINK.pad
-        P = self._lever(self.batch(), np.zeros(1))[1][0, 0]
+        P = self._guide_geometry()[0]
         m = L.post_margin + pad
         lo = np.array([x0 - pad, min(low, P[0] - m), P[1] - m])
         hi = np.array([x0 + L.post_pin + pad, P[0] + m, P[1] + m])
-        return px.Proxy("pivot_post", "box", tuple(hi - lo),
-                        np.broadcast_to(np.eye(3), (n, 3, 3)),
-                        np.broadcast_to((lo + hi) / 2, (n, 3)), static=True)
+        return px.fixed_box("pivot_post", lo, hi, n)
 
     @classmethod
     def guesses(cls, follower, target, theta, box_size):

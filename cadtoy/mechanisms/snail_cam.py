@@ -90,7 +90,10 @@ class SnailCam(Cam):
 
     def _margins(self, p):
         n = self.lobes
-        G, G1, G2 = sawtooth_derivs(p["k"], LOBE)
+        k = p["k"]
+        if len(k) > 1 and (k == k[0]).all():  # one profile shape (settling r0, roller)
+            k = k[:1]
+        G, G1, G2 = sawtooth_derivs(k, LOBE)
         r = p["r0"] + p["h"] * G
         r1, r2 = p["h"] * n * G1, p["h"] * n * n * G2
         rho = (r * r + r1 * r1) ** 1.5 / np.abs(r * r + 2 * r1 * r1 - r * r2)
