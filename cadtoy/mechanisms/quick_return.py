@@ -13,6 +13,7 @@ moves along v by guide * tan(psi) (handle = P + (guide + ext) a + (lat + guide t
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 from typing import ClassVar
@@ -306,6 +307,18 @@ class QuickReturn(Part):
         lo = np.array([x0 - pad, min(low, P[0] - m), P[1] - m])
         hi = np.array([x0 + L.post_pin + pad, P[0] + m, P[1] + m])
         return px.fixed_box("pivot_post", lo, hi, n)
+
+    def twins(self, box_size) -> list[QuickReturn]:
+        """The same motion with the mechanism turned half a turn about the axis (the pivot on
+        the other side, the slider's guide beyond the pivot instead of toward the axis, or the
+        reverse), re-settled for ``box_size``: both make the slider's motion exactly, and one
+        may fit the box where the other does not. Empty for the lever tip."""
+        if self.follower != "slider_z":
+            return []
+        twin = dataclasses.replace(self, pivot=float(wrap(self.pivot + np.pi)),
+                                   phase=float(wrap(self.phase + np.pi)), guide=-self.guide,
+                                   lat=-self.lat, ext=2 * self.d - self.ext)
+        return [twin.settle(box_size)]
 
     @classmethod
     def guesses(cls, follower, target, theta, box_size):

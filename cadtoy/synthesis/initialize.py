@@ -4,6 +4,7 @@ fitting part for every handle, belt-pulleys between split axes, and motion decom
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -15,13 +16,15 @@ from cadtoy.mechanisms.fitting import FitResult, candidates_for, fit_part
 from cadtoy.spec.model import Handle, Toy
 from cadtoy.synthesis.collision import Body, pair_depth
 from cadtoy.synthesis.design import AxisState, Design, PlacedPart
-from cadtoy.synthesis.evaluate import WALL, box_body
+from cadtoy.synthesis.evaluate import COLLAR_W, WALL, box_body, top_body
 
 TRAIN_SETBACK = 15.0  # mm from the front hand's hinge back to the gear train's front layer
 TRAIN_FACE = 6.0  # mm face width of a train gear's collision proxy
 CLASH_PENALTY = 0.01  # of the box diagonal, added to the rms of a fit that hits the box
 BELT_END = 6.0  # mm from the end of the shared stretch of two axes to the belt's plane
 MOUNT_SHIFTS = (0.0, -0.1, 0.1, -0.2, 0.2)  # of the box length, tried in this order
+AXLE_REACH = 5.0  # mm beyond an axis' x range where a handle counts as over its axle
+BELT_ROOM = 4.0  # mm kept round a belt's pulleys and run from what does not turn with it
 SLOT_DRIVES = {"linear_y": np.array([0.0, 1.0, 0.0]), "linear_z": np.array([0.0, 0.0, 1.0])}
 
 
@@ -83,10 +86,12 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
     """The best (category, target, mount x, fit) over the handle's candidate parts: feasible
     first, then attached inside the handle's region, then the smallest error, a part that hits
     the box's floor or walls counting as ``CLASH_PENALTY`` of the box diagonal worse (the
-    annealer can often move it clear)."""
+    annealer can often move it clear). A fit that pokes out of the box (or into the top plate)
+    is replaced by a twin making the same motion in another layout (``twins``) that pokes out
+    less."""
     theta = axis.angles(toy.times)
     good = 1e-3 * toy.box.diagonal
-    box = box_body(toy)
+    box, top = box_body(toy), top_body(toy)
     offset = np.array([0.0, axis.y, axis.z])
     best = None
     for category, target in options:
@@ -94,28 +99,53 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
         for part_type, follower in candidates_for(category):
             if part_type not in toy.options.parts:
                 continue
-            # mount under the handle first; a part whose output sits off its mount (a gear
-            # system's turntable beside its bevel pair) also tries mounts along the axis
-            for shift in MOUNT_SHIFTS:
-                s = centre + shift * toy.box.size[0]
-                if not axis.x_lo <= s <= axis.x_hi:
-                    continue
+            # mount under the handle first (the nearest point of the axis when the handle
+            # lies beyond its end); a part whose output sits off its mount (a gear system's
+            # turntable beside its bevel pair) also tries mounts along the axis
+            mounts = [centre + shift * toy.box.size[0] for shift in MOUNT_SHIFTS]
+            mounts[0] = float(np.clip(mounts[0], axis.x_lo, axis.x_hi))
+            for s in dict.fromkeys(m for m in mounts if axis.x_lo <= m <= axis.x_hi):
                 local = target - np.array([s, axis.y, axis.z])
                 try:
                     fit = fit_part(part_type, follower, local, theta, toy.box.size, rng)
                 except ValueError:
                     continue
                 mount = offset + [s, 0, 0]
-                clash = pair_depth(Body(fit.part.proxies(theta), mount), box) > 0
+                fit, depth = _fitting_twin(fit, local, theta, mount, toy, box, top)
+                clash = depth[0] > 0
                 outside = not handle.region.contains(fit.part.handle(theta[:1])[0] + mount,
                                                      tol=0.01 * toy.box.diagonal)
+                # errors below ``good`` tie, and a tie keeps the earlier mount
                 key = (not fit.feasible, outside,
-                       fit.rms_mm + clash * CLASH_PENALTY * toy.box.diagonal)
+                       max(fit.rms_mm, good) + clash * CLASH_PENALTY * toy.box.diagonal)
                 if best is None or key < best[0]:
                     best = (key, (category, target, s, fit))
                 if fit.feasible and not clash and not outside and fit.rms_mm <= good:
                     break
     return None if best is None else best[1]
+
+
+def _fitting_twin(fit: FitResult, local: np.ndarray, theta: np.ndarray, mount: np.ndarray,
+                  toy: Toy, box: Body, top: Body) -> tuple[FitResult, tuple[float, float]]:
+    """``fit``, or the feasible twin of its part (the same motion within its error, another
+    layout) that pokes least out of the box and into the top plate, and its (box, plate)
+    depths, mm."""
+
+    def depth(part):
+        body = Body(part.proxies(theta), mount)
+        return pair_depth(body, box), pair_depth(body, top)
+
+    d = depth(fit.part)
+    if not sum(d):
+        return fit, d
+    for twin in getattr(fit.part, "twins", lambda _: [])(toy.box.size):
+        rms = float(np.sqrt(((twin.handle(theta) - local) ** 2).sum(1).mean()))
+        if twin.violations() or rms > fit.rms_mm + 1e-3 * toy.box.diagonal:
+            continue
+        dt = depth(twin)
+        if sum(dt) < sum(d):
+            fit, d = dataclasses.replace(fit, part=twin, rms_mm=rms), dt
+    return fit, d
 
 
 def default_axis(toy: Toy) -> AxisState:
@@ -201,7 +231,8 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
     while True:
         trained = frozenset(n for n, _ in toy.gear_train.driven) if toy.gear_train else frozenset()
         analysis = analyze_toy(toy, trained)
-        axes, transmission, belt_warnings = belts(axes_from(analysis) or (default_axis(toy),))
+        axes = restack(reparent(axes_from(analysis), toy.box), analysis) or (default_axis(toy),)
+        axes, transmission, belt_warnings = belts(axes)
         main = next(a for a in axes if a.main)
         parts, targets, cats, fits = [], {}, {}, {}
         if toy.gear_train is not None:
@@ -243,23 +274,103 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
 
 def place_belts(design: Design) -> Design:
     """Slide each belt-pulley along the stretch its two axes share to where it keeps farthest
-    (in x) from the other parts on those axes: the start the annealer would otherwise have to
-    untangle."""
+    (in x) from what it could hit: the other parts on those axes, the x range of any other axis
+    whose axle runs through the belt's plane within reach of its pulleys and run (the start
+    the annealer would otherwise have to untangle)."""
     for belt in [p for p in design.parts if p.to_axis is not None]:
         a, b = design.axis(belt.axis), design.axis(belt.to_axis)
         lo, hi = max(a.x_lo, b.x_lo) + BELT_END, min(a.x_hi, b.x_hi) - BELT_END
         others = [p for p in design.parts if p is not belt
                   and {p.axis, p.to_axis} & {belt.axis, belt.to_axis}]
-        spans = np.array([np.array(p.part.x_extent()) + p.s for p in others]).reshape(-1, 2)
+        spans = [np.array(p.part.x_extent()) + p.s for p in others]
+        spans += [np.array([c.x_lo, c.x_hi]) for c in design.axes
+                  if c.name not in (a.name, b.name) and _crosses(belt.part, a, b, c)]
+        spans = np.array(spans).reshape(-1, 2)
         own = np.array(belt.part.x_extent())
         xs = np.linspace(lo, hi, max(2, int((hi - lo) / 2.0) + 1)) if hi > lo else [belt.s]
-        if not len(spans):
-            continue
         gaps = [np.maximum(spans[:, 0] - (x + own[1]), (x + own[0]) - spans[:, 1]).min()
                 for x in xs]
         best = xs[int(np.argmax(gaps))]
         design = design.with_part(belt.replace(s=float(best)))
     return design
+
+
+def _crosses(belt, a: AxisState, b: AxisState, c: AxisState) -> bool:
+    """True when axis ``c``'s axle (and collar) passes within reach of the pulleys and run of
+    ``belt`` from axis ``a`` to ``b`` in their yz plane."""
+    p, q, m = a.position, b.position, c.position
+    t = float(np.clip((m - p) @ (q - p) / max(float((q - p) @ (q - p)), 1e-9), 0.0, 1.0))
+    reach = max(belt.d1, belt.d2) / 2 + BELT_ROOM + COLLAR_W
+    return float(np.linalg.norm(m - (p + t * (q - p)))) < reach
+
+
+def reparent(axes: tuple[AxisState, ...], box) -> tuple[AxisState, ...]:
+    """Drive each belt-driven axis that does not meet its parent in x from an earlier axis it
+    does meet (the main axis spans the box, so there is one), rather than stretching it over
+    the parent's range, where its axle would run through other parts: the exact printable
+    speed ratio first, then the nearest; only one whose belt's pulleys fit ``box``'s height."""
+    from cadtoy.mechanisms.belt_pulley import BeltPulley
+
+    out = list(axes)
+    for i, a in enumerate(out):
+        if a.parent is None:
+            continue
+        parent = next(p for p in out if p.name == a.parent)
+        if _overlap(a, parent) >= 2 * BELT_END:
+            continue
+        def belt(p):
+            return BeltPulley.for_ratio(a.turns / p.turns, p.position, a.position)
+
+        def inside(p):  # both pulleys between the floor and the top plate
+            b = belt(p)
+            return all(lo + WALL <= y - d / 2 and y + d / 2 <= hi - WALL
+                       for y, d in ((p.y, b.d1), (a.y, b.d2)))
+
+        lo, hi = float(box.min[1]), float(box.max[1])
+        meet = [p for p in out[:i] if _overlap(a, p) >= 2 * BELT_END and inside(p)]
+        if not meet:
+            continue
+
+        def key(p):
+            return (belt(p).ratio != a.turns / p.turns,
+                    float(np.linalg.norm(p.position - a.position)))
+
+        out[i] = dataclasses.replace(a, parent=min(meet, key=key).name)
+    return tuple(out)
+
+
+def _overlap(a: AxisState, b: AxisState) -> float:
+    return min(a.x_hi, b.x_hi) - max(a.x_lo, b.x_lo)
+
+
+def restack(axes: tuple[AxisState, ...], analysis: Analysis) -> tuple[AxisState, ...]:
+    """Reorder the heights of the axes one z cluster was split into (paper 5.2 stacks them by
+    period) so that as few handles as possible sit over the axle of an axis above their own
+    (a follower rod from below would run through it); ties keep the most axes where they
+    were, then the analysis' order."""
+    cluster = {a.name: a.cluster for a in analysis.axes}
+    xs = {a.name: [float(analysis.handle(h).center[0]) for h in a.handles]
+          for a in analysis.axes}
+    out = {a.name: a for a in axes}
+    for c in sorted({cluster.get(a.name) for a in axes} - {None}):
+        group = [a for a in axes if cluster.get(a.name) == c]
+        if len(group) < 2 or len(group) > 5:
+            continue
+        levels = [a.y for a in group]
+
+        def blocked(ys):
+            n = 0
+            for (a, ya), (b, yb) in itertools.permutations(zip(group, ys, strict=True), 2):
+                if ya < yb:
+                    n += sum(b.x_lo - AXLE_REACH <= x <= b.x_hi + AXLE_REACH
+                             for x in xs.get(a.name, ()))
+            return n
+
+        best = min(itertools.permutations(levels),
+                   key=lambda ys: (blocked(ys), sum(y != a.y for y, a in zip(ys, group))))
+        for a, y in zip(group, best, strict=True):
+            out[a.name] = dataclasses.replace(a, y=float(y))
+    return tuple(out[a.name] for a in axes)
 
 
 def belts(axes: tuple[AxisState, ...]
