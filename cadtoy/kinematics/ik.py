@@ -209,7 +209,7 @@ def _residuals(chain: FeatureChain, pairs: list[_Pairs], q: np.ndarray) -> np.nd
             e = e[:, 0] - np.einsum("ni,ni->n", e[:, 0], d)[:, None] * d
             out.append(np.linalg.norm(e, axis=1))
         else:
-            out.append(np.sqrt((e**2).sum(2).mean(1)))
+            out.append(np.sqrt((e**2).sum(2).sum(1) / e.shape[1]))  # .mean(1), without its overhead
     return np.column_stack(out)
 
 

@@ -50,6 +50,23 @@ def motion_cost(handle_sim: np.ndarray, handle_target: np.ndarray, t_sim: np.nda
     return c + float(np.sum((np.arccos(cos) / 2.0) ** 2))
 
 
+def handle_motion_cost(handle_sim: np.ndarray, handle_target: np.ndarray) -> float:
+    """One handle's share of Eq. 5: ``handle_*`` (N, 3) its initial point carried by the
+    simulated and the target motion."""
+    d = handle_sim - handle_target
+    return W_P * float(np.sum(d * d))
+
+
+def component_motion_cost(t_sim: np.ndarray, t_target: np.ndarray, R_sim: np.ndarray,
+                          R_target: np.ndarray) -> float:
+    """One component's share of Eq. 5: ``t_*`` (N, 3) translations, ``R_*`` (N, 3, 3) rotations.
+    `motion_cost` is the sum of these shares and of `handle_motion_cost` (up to rounding)."""
+    d = t_sim - t_target
+    cos = np.clip(((R_sim * R_target).sum((1, 2)) - 1.0) / 2.0, -1.0, 1.0)
+    half = np.arccos(cos) / 2.0
+    return float(np.sum(d * d)) + float(np.sum(half * half))
+
+
 def sigmoid(d: np.ndarray) -> np.ndarray:
     return 1.0 / (1.0 + np.exp(np.clip(8.0 * d, -60, 60)))
 

@@ -29,6 +29,7 @@ THROUGH_TOP = frozenset({"rod", "link", "link0", "link1", "link2", "arm", "peg",
                          "turntable", "shaft"} | {f"shaft_{i}" for i in range(8)})
 AXIS_TOL = 0.5  # mm a decomposed handle may sit off its parent's hinge axis
 SEARCH_FRAMES = 12  # the search tests collisions on 12 to 23 frames (all of a shorter cycle)
+SHARES_KEPT = 4  # objects per key whose measures `Evaluator._share` remembers
 UNSCORED = cost.CostTerms(np.inf, np.inf, np.inf)  # a design that breaks a hard constraint
 
 
@@ -235,6 +236,7 @@ class Evaluator:
         self.t_target = np.stack([c.motion.t for c in toy.components])
         self.R_target = np.stack([c.motion.R for c in toy.components])
         self._theta: dict[tuple, np.ndarray] = {}
+        self._shares: dict = {}  # by handle, component, part or axis: [(what, value)], `_share`
 
     def theta(self, design: Design, axis: str) -> np.ndarray:
         a = design.axis(axis)
@@ -305,17 +307,11 @@ class Evaluator:
                 continue
             motions[p.drives] = (previous.motions[p.drives] if p.name in same
                                  else self.handle_motion(design, p))
-            region = self.handles[p.drives].region
-            point = motions[p.drives].point
-            if not region.contains(point, tol=self.region_tol):
-                problems.append(f"{p.name}: the handle left the region of {p.drives}")
-                local = np.abs(region.axes @ (point - region.center)) - region.half
-                excess += float(np.linalg.norm(np.maximum(local, 0.0)))
-            off = self.off_parent_axis(p.drives, point)
-            if off > AXIS_TOL:
-                problems.append(f"{p.name}: {p.drives} is decomposed, so its handle must "
-                                f"sit on its parent's hinge axis ({off:.2f} mm off)")
-                excess += off
+            m = motions[p.drives]
+            for problem, amount in self._share(("place", p.name), m,
+                                               lambda p=p, m=m: self.place_problems(p, m.point)):
+                problems.append(problem)
+                excess += amount
         sim = None
         if len(motions) < len(self.handles):
             missing = sorted(set(self.handles) - set(motions))
@@ -345,6 +341,21 @@ class Evaluator:
                               | static_pairs(design, world.bodies))
         terms = self.terms(design, sim, motions, depths, world)
         return Evaluation(design, motions, sim, terms, depths, world, tuple(problems), excess)
+
+    def place_problems(self, p: PlacedPart, point: np.ndarray) -> tuple[tuple[str, float], ...]:
+        """(problem, excess) of the handle's attachment ``point`` of part ``p``: outside its
+        region (by the distance to the grown region), off a decomposed parent's hinge axis."""
+        out = []
+        region = self.handles[p.drives].region
+        if not region.contains(point, tol=self.region_tol):
+            local = np.abs(region.axes @ (point - region.center)) - region.half
+            out.append((f"{p.name}: the handle left the region of {p.drives}",
+                        float(np.linalg.norm(np.maximum(local, 0.0)))))
+        off = self.off_parent_axis(p.drives, point)
+        if off > AXIS_TOL:
+            out.append((f"{p.name}: {p.drives} is decomposed, so its handle must sit on its "
+                        f"parent's hinge axis ({off:.2f} mm off)", off))
+        return tuple(out)
 
     def place_supports(self, design: Design, world: CollisionWorld, frames: int) -> None:
         """Set each axis' support body (`support_body`) in ``world`` for the x extent its
@@ -397,27 +408,52 @@ class Evaluator:
                 total += float(np.sum(np.maximum(r.residuals - bound, 0)))
         return total
 
+    def motion_cost(self, sim: Simulation) -> float:
+        """Eq. 5 (`cost.motion_cost`) as the sum of every handle's and component's share, each
+        kept for the motion object it was measured on: a component the move left alone keeps
+        its simulated motion object (`simulate` reuses it), so its share is not measured again."""
+        total = 0.0
+        for i, h in enumerate(self.toy.handles):
+            m = sim.motions[h.component]
+            total += self._share(("handle", i), m, lambda m=m, i=i, h=h: cost.handle_motion_cost(
+                np.einsum("nij,j->ni", m.R, h.point) + m.t, self.target_handle[i]))
+        for i, c in enumerate(self.toy.components):
+            m = sim.motions[c.name]
+            total += self._share(c.name, m, lambda m=m, i=i: cost.component_motion_cost(
+                m.t, self.t_target[i], m.R, self.R_target[i]))
+        return total
+
+    def axis_layout(self, bodies: tuple[Body, ...], a: AxisState) -> float:
+        """`cost.axis_layout_cost` of the parts' ``bodies`` on axis ``a``."""
+        ext = np.array([b.swept[:, 0] for b in bodies])
+        return cost.axis_layout_cost(ext.mean(1), ext[:, 0], ext[:, 1], (a.x_lo, a.x_hi),
+                                     self.delta)
+
+    def _share(self, key, of, measure):
+        """``measure()`` of ``of`` (a motion object, or a tuple of bodies), remembered for the
+        last few such objects of ``key``: what a move left alone is not measured again."""
+        kept = self._shares.setdefault(key, [])
+        for o, value in kept:
+            if o is of or (type(o) is tuple and len(o) == len(of)
+                           and all(x is y for x, y in zip(o, of, strict=True))):
+                return value
+        value = measure()
+        kept.insert(0, (of, value))
+        del kept[SHARES_KEPT:]
+        return value
+
     def terms(self, design: Design, sim: Simulation | None, motions: dict[str, HandleMotion],
               depths: dict, world: CollisionWorld) -> cost.CostTerms:
-        comps = self.toy.components
-        if sim is None:
-            motion = float("inf")
-        else:
-            handle_sim = np.stack([sim.motions[h.component].apply(h.point[None])[:, 0]
-                                   for h in self.toy.handles])
-            motion = cost.motion_cost(
-                handle_sim, self.target_handle,
-                np.stack([sim.motions[c.name].t for c in comps]), self.t_target,
-                np.stack([sim.motions[c.name].R for c in comps]), self.R_target)
+        motion = float("inf") if sim is None else self.motion_cost(sim)
         shift = np.array([a.position - self.initial_axes[a.name] for a in design.axes])
         per_axis = 0.0
         for a in design.axes:
             on = design.on_axis(a.name)
             if not on:
                 continue
-            ext = np.array([world.bodies[p.name].swept[:, 0] for p in on])
-            per_axis += cost.axis_layout_cost(ext.mean(1), ext[:, 0], ext[:, 1],
-                                              (a.x_lo, a.x_hi), self.delta)
+            bodies = tuple(world.bodies[p.name] for p in on)
+            per_axis += self._share(("axis", a.name, a.x_lo, a.x_hi), bodies,
+                                    lambda bodies=bodies, a=a: self.axis_layout(bodies, a))
         handle_shift = np.array([motions[c].point - self.p_star[c] for c in motions]
                                 ).reshape(-1, 3)
         layout = cost.layout_cost(shift, per_axis, handle_shift)

@@ -311,6 +311,7 @@ def reparent(axes: tuple[AxisState, ...], box) -> tuple[AxisState, ...]:
     speed ratio first, then the nearest; only one whose belt's pulleys fit ``box``'s height."""
     from cadtoy.mechanisms.belt_pulley import BeltPulley
 
+    lo, hi = float(box.min[1]) + WALL, float(box.max[1]) - WALL
     out = list(axes)
     for i, a in enumerate(out):
         if a.parent is None:
@@ -318,29 +319,31 @@ def reparent(axes: tuple[AxisState, ...], box) -> tuple[AxisState, ...]:
         parent = next(p for p in out if p.name == a.parent)
         if _overlap(a, parent) >= 2 * BELT_END:
             continue
-        def belt(p):
-            return BeltPulley.for_ratio(a.turns / p.turns, p.position, a.position)
-
-        def inside(p):  # both pulleys between the floor and the top plate
-            b = belt(p)
-            return all(lo + WALL <= y - d / 2 and y + d / 2 <= hi - WALL
-                       for y, d in ((p.y, b.d1), (a.y, b.d2)))
-
-        lo, hi = float(box.min[1]), float(box.max[1])
-        meet = [p for p in out[:i] if _overlap(a, p) >= 2 * BELT_END and inside(p)]
-        if not meet:
-            continue
-
-        def key(p):
-            return (belt(p).ratio != a.turns / p.turns,
-                    float(np.linalg.norm(p.position - a.position)))
-
-        out[i] = dataclasses.replace(a, parent=min(meet, key=key).name)
+        belts = {p.name: BeltPulley.for_ratio(a.turns / p.turns, p.position, a.position)
+                 for p in out[:i] if _overlap(a, p) >= 2 * BELT_END}
+        # both pulleys between the floor and the top plate
+        meet = [p for p in out[:i] if p.name in belts
+                and all(lo <= y - d / 2 and y + d / 2 <= hi
+                        for y, d in ((p.y, belts[p.name].d1), (a.y, belts[p.name].d2)))]
+        if meet:
+            best = min(meet, key=lambda p, a=a, belts=belts: (
+                belts[p.name].ratio != a.turns / p.turns,
+                float(np.linalg.norm(p.position - a.position))))
+            out[i] = dataclasses.replace(a, parent=best.name)
     return tuple(out)
 
 
 def _overlap(a: AxisState, b: AxisState) -> float:
     return min(a.x_hi, b.x_hi) - max(a.x_lo, b.x_lo)
+
+
+def _blocked(group: list[AxisState], ys, xs: dict[str, list[float]]) -> int:
+    """How many handles of ``group``'s axes, at heights ``ys``, sit over a higher axis' axle."""
+    n = 0
+    for (a, ya), (b, yb) in itertools.permutations(zip(group, ys, strict=True), 2):
+        if ya < yb:
+            n += sum(b.x_lo - AXLE_REACH <= x <= b.x_hi + AXLE_REACH for x in xs.get(a.name, ()))
+    return n
 
 
 def restack(axes: tuple[AxisState, ...], analysis: Analysis) -> tuple[AxisState, ...]:
@@ -357,17 +360,10 @@ def restack(axes: tuple[AxisState, ...], analysis: Analysis) -> tuple[AxisState,
         if len(group) < 2 or len(group) > 5:
             continue
         levels = [a.y for a in group]
-
-        def blocked(ys):
-            n = 0
-            for (a, ya), (b, yb) in itertools.permutations(zip(group, ys, strict=True), 2):
-                if ya < yb:
-                    n += sum(b.x_lo - AXLE_REACH <= x <= b.x_hi + AXLE_REACH
-                             for x in xs.get(a.name, ()))
-            return n
-
         best = min(itertools.permutations(levels),
-                   key=lambda ys: (blocked(ys), sum(y != a.y for y, a in zip(ys, group))))
+                   key=lambda ys, group=group: (_blocked(group, ys, xs),
+                                                sum(y != a.y for y, a in zip(ys, group,
+                                                                             strict=True))))
         for a, y in zip(group, best, strict=True):
             out[a.name] = dataclasses.replace(a, y=float(y))
     return tuple(out[a.name] for a in axes)

@@ -20,15 +20,20 @@ TYPE_CHANGE_EVALS = 15  # optimiser iterations fitting the new part of a type ch
 REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
 LM_TRIES = 4  # dampings tried at once in one Levenberg-Marquardt step
 REFIT_FRAMES = 25  # at most about this many frames enter a constrained-sampling refit
+_POWERS = 4.0 ** np.arange(LM_TRIES)  # the dampings of one step, times lambda
 
 
 def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np.ndarray,
            hi: np.ndarray, steps: int = REFIT_STEPS) -> Part:
     """Constrained sampling (paper 5.5): with parameter ``fixed`` held, at most ``steps`` damped
     Gauss-Newton (Levenberg-Marquardt) steps on the others towards ``target`` (N, 3). Each step
-    tries the dampings lambda, 4 lambda, ... (``LM_TRIES`` of them) in one batched handle
-    evaluation, each trial with its forward-difference Jacobian, and takes the least damped
-    trial that lowers the error; the refit stops when none does. Bounds clip the steps."""
+    tries the dampings lambda, 4 lambda, ... (``LM_TRIES`` of them) and takes the least damped
+    trial that lowers the error; the refit stops when none does. Bounds clip the steps.
+
+    One batched handle evaluation per step gives every trial's residuals and the forward-
+    difference Jacobian of the least damped trial, the one taken nine times in ten; a more
+    damped trial gets its Jacobian from one more evaluation. (A stop on a small gain, even 1e-6
+    of the error, changes the search's path; on robot-dj seed 2 it raised the final cost 80%.)"""
     v = part.vector()
     free = np.array([i for i in range(len(v)) if i != fixed])
     n = len(free)
@@ -37,35 +42,45 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
     h = 1e-6 * np.maximum(1.0, np.abs(v[free]))
     bump = np.zeros((n + 1, len(v)))
     bump[np.arange(1, n + 1), free] = h
+    goal = target.ravel()
+    lo, hi = lo[free], hi[free]
 
-    def linearise(W: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
-        """Residuals (K, 3N) and (``jacobian``) Jacobians (K, 3N, n) at parameter vectors
-        ``W`` (K, len(v))."""
-        rows = bump if jacobian else bump[:1]
-        H = part._handles(part.batch((W[:, None] + rows).reshape(-1, len(v))), theta)
-        H = H.reshape(len(W), len(rows), -1)
-        J = ((H[:, 1:] - H[:, :1]) / h[:, None]).transpose(0, 2, 1) if jacobian else None
-        return H[:, 0] - target.ravel(), J
+    def handles(V: np.ndarray) -> np.ndarray:
+        """(K, 3N) handle points at parameter vectors ``V`` (K, len(v))."""
+        return part._handles(part.batch(V), theta).reshape(len(V), -1)
 
-    (r,), (J,) = linearise(v[None])
+    def jacobian(H: np.ndarray) -> np.ndarray:
+        """(3N, n) forward differences from ``H`` (n + 1, 3N): a vector, then its bumps."""
+        return ((H[1:n + 1] - H[:1]) / h[:, None]).T
+
+    H = handles(v + bump)
+    r, J = H[0] - goal, jacobian(H)
     lam = 1e-3
     for last in range(steps)[::-1]:
-        if not np.all(np.isfinite(J)) or not np.all(np.isfinite(r)):
+        if not (np.isfinite(J).all() and np.isfinite(r).all()):
             break
         A, g, err = J.T @ J, J.T @ r, r @ r
-        lams = lam * 4.0 ** np.arange(LM_TRIES)
-        D = np.diag(np.diag(A)) + 1e-9 * np.eye(n)
-        step = np.linalg.solve(A + lams[:, None, None] * D,
-                               np.broadcast_to(-g[:, None], (LM_TRIES, n, 1)))[..., 0]
-        W = np.repeat(v[None], LM_TRIES, 0)
-        W[:, free] = np.clip(v[free] + step, lo[free], hi[free])
-        R, Js = linearise(W, jacobian=last > 0)  # no step follows the last
-        better = np.flatnonzero((R**2).sum(1) < err)
-        if not better.size:
+        lams = lam * _POWERS
+        M = np.empty((LM_TRIES, n, n))  # A + lambda (diag(A) + 1e-9 I), per trial
+        M[:] = A
+        M.reshape(LM_TRIES, n * n)[:, ::n + 1] += lams[:, None] * (A.ravel()[::n + 1] + 1e-9)
+        step = np.linalg.solve(M, -g[:, None])[..., 0]
+        W = np.empty((LM_TRIES, len(v)))
+        W[:] = v
+        W[:, free] = np.minimum(np.maximum(v[free] + step, lo), hi)  # np.clip, less overhead
+        if last:  # trial 0 with its bumps, then the other trials; no step follows the last
+            H = handles(np.concatenate([W[0] + bump, W[1:]]))
+            R = H[n:] - goal
+            R[0] = H[0] - goal
+        else:
+            R = handles(W) - goal
+        better = (R * R).sum(1) < err
+        if not better.any():
             break
-        k = better[0]
+        k = int(better.argmax())
         v, r, lam = W[k], R[k], lams[k] / 3
-        J = None if Js is None else Js[k]
+        if last:
+            J = jacobian(H if k == 0 else handles(W[k] + bump))
     return part.with_vector(v)
 
 
@@ -100,6 +115,7 @@ class Proposals:
     history: dict[tuple, list[tuple[np.ndarray, float]]] = field(default_factory=dict)
     _cache: dict[tuple, object] = field(default_factory=dict)  # per part type and follower
     _fresh: dict[tuple, Part | None] = field(default_factory=dict)
+    _targets: dict[tuple, tuple[Part, np.ndarray]] = field(default_factory=dict)  # by place
 
     @property
     def diag(self) -> float:
@@ -132,12 +148,22 @@ class Proposals:
         """(N, 3) where the part's handle should go, local frame: the target motion of the
         current attachment point (paper 5.5 uses the actual, not the initial handle); for a
         slotted handle, the drive line found at initialisation."""
+        offset = design.offset(p)
         if p.drives in self.slot_targets:
-            return self.slot_targets[p.drives] - design.offset(p)
-        theta = design.axis(p.axis).angles(self.toy.times)
-        point = p.part.handle(theta[:1])[0] + design.offset(p)
+            return self.slot_targets[p.drives] - offset
+        a = design.axis(p.axis)
+        key = (id(p.part), p.drives, a.turns, offset.tobytes())
+        hit = self._targets.get(key)
+        if hit is not None and hit[0] is p.part:  # a rejected move leaves the part as it was
+            return hit[1]
+        point = p.part.handle(a.angles(self.toy.times[:1]))[0] + offset
         handle = next(h for h in self.toy.handles if h.component == p.drives)
-        return part_target(self.toy, handle, point) - design.offset(p)
+        target = part_target(self.toy, handle, point) - offset
+        target.setflags(write=False)
+        if len(self._targets) > 256:
+            self._targets.clear()
+        self._targets[key] = (p.part, target)
+        return target
 
     # --- shape ----------------------------------------------------------------------------
     def shape(self, design: Design, p: PlacedPart, refit: bool = True) -> PlacedPart | None:
