@@ -414,7 +414,7 @@ def pack_plates(items: dict, bed, gap: float = 6.0, cell: float = 1.0,
         plate["parts"].append({"name": name, "angle": angle % 360, "x": tx, "y": ty,
                                "size": [float(pw), float(ph)]})
     out = []
-    for plate in plates:
+    for plate in (p for p in plates if p["parts"]):  # a plate tried and left empty is dropped
         boxes = []
         for p in plate["parts"]:
             a = np.radians(p["angle"])

@@ -75,6 +75,13 @@ def test_plates_hold_every_part_once_on_the_bed_apart():
     assert len(plates) <= 5
 
 
+def test_a_part_too_wide_for_the_edges_goes_alone_and_leaves_no_empty_plate():
+    wide = rect(215, 100)  # 215 mm: no room for 6 mm edges
+    assert [[p["name"] for p in plate] for plate in pack_plates({"wide": wide}, BED)] == [["wide"]]
+    plates = pack_plates({"wide": wide, "small": rect(30, 20)}, BED, gap=6.0)
+    assert sorted([p["name"] for p in plate] for plate in plates) == [["small"], ["wide"]]
+
+
 def test_split_panel_keeps_the_holes_and_leaves_a_clearance_at_the_joint():
     printer = Printer()
     plate = TopPlate((0, 0, 0), (240, 90, 160), 3, [(60, 80, "bushing", 6),
