@@ -15,7 +15,7 @@ CAD_MODULES = ("build123d", "cadquery", "OCP")
 
 
 def _run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "cadtoy.cli", *args], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "cadtoy", *args], capture_output=True,
                           text=True, timeout=120)
 
 
