@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from cadtoy.mechanisms.ellipse_cam import support  # flat-face lift of an ellipse cam
+
 TOP = 80.0  # y of the top plate (box.min y + box.size y)
 Z0 = 70.0  # the scaffold's mid-stroke z
 
@@ -25,13 +27,6 @@ def quick_return(frames: int, stroke: float, ratio: float = 0.5) -> np.ndarray:
     t = theta(frames)
     shape = ratio * np.sin(t) / (1 + ratio * np.cos(t))
     return stroke / 2 * shape / (ratio / np.sqrt(1 - ratio**2))
-
-
-def support(a: float, b: float, e: float, psi: np.ndarray) -> np.ndarray:
-    """Height of a flat follower face on an ellipse (semi-axes a >= b, centre e from the axle
-    along a) at cam angle psi from +y: the ellipse's support function (DESIGN.md 2)."""
-    c, s = np.cos(psi), np.sin(psi)
-    return e * c + np.sqrt((a * c) ** 2 + (b * s) ** 2)
 
 
 def ellipse_cam(frames: int, a: float, b: float, e: float, phase: float) -> np.ndarray:

@@ -21,7 +21,7 @@ EXPORTS = {
     "box": ("BoxWall", "AuxiliaryWall", "TopPlate", "Cutout", "box_panels", "split_panel"),
     "connectors": ("SlottedConnector",),
     "export": ("export_step", "export_stls", "export_3mf", "export_plates", "lay_flat",
-               "bed_layout", "footprint_fit", "pack_plates"),
+               "footprint_fit", "pack_plates"),
     "checks": ("check_valid", "check_watertight", "check_fits_bed", "check_walls",
                "wall_thickness", "interference"),
 }

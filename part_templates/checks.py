@@ -18,8 +18,8 @@ import numpy as np
 import trimesh
 from build123d import Location, Shape, export_stl
 
-from part_templates.export import lay_flat
-from part_templates.printer import DEFAULT_PRINTER, PrinterLike, fits_bed
+from part_templates.export import footprint_fit, lay_flat, mesh_of
+from part_templates.printer import DEFAULT_PRINTER, PrinterLike
 
 MESH_TOLERANCE = 0.01  # mm, linear deflection used by the checks
 WALL_TOLERANCE = 0.05  # mm, slack allowed on min_wall for tessellation error
@@ -47,12 +47,14 @@ def check_watertight(stls: dict[str, Path]) -> dict[str, bool]:
 
 def check_fits_bed(parts: Iterable[tuple[str, Shape]],
                    printer: PrinterLike = DEFAULT_PRINTER) -> dict[str, dict]:
-    """name -> {"size": [x, y, z] lying flat, mm, "fits": bool}."""
+    """name -> ``part_templates.export.footprint_fit`` of the part lying flat (any rotation
+    about z), its "size" [x, y, z] mm at the angle found."""
     out = {}
     for name, shape in parts:
-        size = lay_flat(shape).bounding_box().size
-        size = [size.X, size.Y, size.Z]
-        out[name] = {"size": size, "fits": fits_bed(size, printer)}
+        V, _ = mesh_of(lay_flat(shape), 0.05)
+        height = float(np.ptp(V[:, 2]))
+        fit = footprint_fit(V, height, printer.bed)
+        out[name] = {**fit, "size": [*fit["size"], round(height, 3)]}
     return out
 
 

@@ -23,7 +23,6 @@ from build123d import (
     Pos,
     Shape,
     export_stl,
-    pack,
 )
 from build123d import export_step as _export_step
 
@@ -160,16 +159,6 @@ def export_stls(parts: Iterable[tuple[str, Shape]], folder,
             raise RuntimeError(f"export_stl: writing {path} failed")
         paths[name] = path
     return paths
-
-
-def bed_layout(parts: Iterable[tuple[str, Shape]], spacing: float = 5.0) -> list[Shape]:
-    """Every part laid flat and packed in the XY plane from the origin, labelled by name."""
-    flat = []
-    for name, shape in parts:
-        part = lay_flat(shape)
-        part.label = name
-        flat.append(part)
-    return list(pack(flat, padding=spacing, align_z=True))
 
 
 def export_3mf(parts: Iterable[tuple[str, Shape]], path, printer: PrinterLike = DEFAULT_PRINTER,

@@ -99,20 +99,9 @@ def wall_measure(V, F, samples: int = 300, cap: float = 6.0) -> dict:
     return {k: round(v, 3) for k, v in t.items()}
 
 
-def _bed_fit(asm, printer) -> dict:
-    """name -> ``part_templates.export.footprint_fit`` of every printable solid lying flat."""
-    from part_templates.export import footprint_fit, lay_flat, mesh_of
-
-    out = {}
-    for s in asm.printable:
-        V, _ = mesh_of(lay_flat(s.shape), 0.05)
-        out[s.name] = footprint_fit(V, float(np.ptp(V[:, 2])), printer.bed)
-    return out
-
-
 def run_checks(asm, meshes: dict, stls: dict, printer, bed: dict | None = None) -> dict:
     """Every check (module docstring) on a built assembly."""
-    from part_templates.checks import check_valid, check_watertight
+    from part_templates.checks import check_fits_bed, check_valid, check_watertight
 
     out: dict = {}
     failures: list[str] = []
@@ -140,7 +129,8 @@ def run_checks(asm, meshes: dict, stls: dict, printer, bed: dict | None = None) 
                 "failed": bad}
 
     def fits():
-        res = bed if bed is not None else _bed_fit(asm, printer)
+        res = bed if bed is not None else check_fits_bed(
+            ((s.name, s.shape) for s in asm.printable), printer)
         big = {k: [round(x, 1) for x in v["size"]] for k, v in res.items() if not v["fits"]}
         turned = {k: round(v["angle"], 1) for k, v in res.items()
                   if v["fits"] and v.get("turned")}

@@ -23,6 +23,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from cadtoy.mechanisms.ellipse_cam import support  # flat-face lift of an ellipse cam
+
 FRAMES = 100
 HERE = Path(__file__).resolve().parent
 T = np.arange(FRAMES) / FRAMES
@@ -33,13 +35,6 @@ FRONT, BACK = 135.0, 55.0  # z of the two lines
 
 def rounded(values) -> list:
     return [round(float(v), 6) + 0.0 for v in values]  # + 0.0: no -0.0
-
-
-def support(a: float, b: float, e: float, psi: np.ndarray) -> np.ndarray:
-    """Height of a flat follower face on an ellipse cam (semi-axes a >= b, centre e from the axle
-    along a) at cam angle psi from +y: the ellipse's support function (DESIGN.md 2)."""
-    c, s = np.cos(psi), np.sin(psi)
-    return e * c + np.sqrt((a * c) ** 2 + (b * s) ** 2)
 
 
 def ellipse_lift(lift: float, k: int) -> np.ndarray:

@@ -15,6 +15,8 @@ import numpy as np
 import yaml
 from scipy.spatial.transform import Rotation
 
+from cadtoy.mechanisms.ellipse_cam import support  # flat-face lift of an ellipse cam
+
 FRAMES = 50
 HERE = Path(__file__).resolve().parent
 T = np.arange(FRAMES) / FRAMES
@@ -24,13 +26,6 @@ FRONT, BACK = 110.0, 50.0  # z of the two rows
 
 def rounded(values) -> list:
     return [round(float(v), 6) + 0.0 for v in values]  # + 0.0: no -0.0
-
-
-def support(a: float, b: float, e: float, psi: np.ndarray) -> np.ndarray:
-    """Height of a flat follower face on an ellipse cam (semi-axes a >= b, centre e from the axle
-    along a) at cam angle psi from +y: the ellipse's support function (DESIGN.md 2)."""
-    c, s = np.cos(psi), np.sin(psi)
-    return e * c + np.sqrt((a * c) ** 2 + (b * s) ** 2)
 
 
 def ellipse_lift(lift: float, start: str = "bottom") -> np.ndarray:
