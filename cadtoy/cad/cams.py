@@ -16,6 +16,7 @@ from cadtoy.cad import kernel
 from cadtoy.cad.context import Guide
 from cadtoy.cad.model import AXLE, Probe, frame, rigid, rotations, transform, translations
 from cadtoy.mechanisms.base import FAB
+from cadtoy.mechanisms.followers import FORK_CHEEK
 from part_templates import FlatFollower, ProfileCam, RollerFollower, bevel_pair
 from part_templates.axles import Axle
 from part_templates.gears import BevelGear
@@ -114,8 +115,7 @@ def _translating(ctx, pp, cam) -> None:
         body_top = getattr(template, "fork_top", 0.0)
         rod_kind, rod_size = "square_bushing", template.rod_width
     else:
-        foot = max(2 * (part.face_halfwidth + 2.0), CAM_T + 8.0, ROD + 6.0,
-                   2 * (_carried_reach(ctx, pp, cam, lift) + 2.0))
+        foot = 2 * max(part.foot_radius, _carried_reach(ctx, pp, cam, lift) + 2.0)
         length = max(rod, 3.0 + ROD + 0.5)
         if length > rod + 1e-9:
             ctx.note(f"{pp.name}: the rod ({rod:.1f} mm) is shorter than a printable "
@@ -254,15 +254,15 @@ def _roller_follower(ctx, pp, radius: float, rod: float):
     origin, the contact point, lies below the roller centre, mm)."""
     pr = ctx.printer
     length = rod + radius
-    shortest = 2 * radius + pr.clearance + 2.4 + ROD + 0.01  # the fork, then some rod
+    shortest = 2 * radius + pr.clearance + FORK_CHEEK + ROD + 0.01  # the fork, then some rod
     for pin in (3.0, 2.5, 2.0, 1.5):
         try:
             t = RollerFollower(rod_width=ROD, length=max(length, shortest),
                                roller_diameter=2 * radius, roller_width=CAM_T, pin_diameter=pin,
-                               cheek=2.4, printer=pr)
+                               cheek=FORK_CHEEK, printer=pr)
         except ValueError:
             continue
-        t.fork_top = 2 * radius + pr.clearance + 2.4
+        t.fork_top = 2 * radius + pr.clearance + FORK_CHEEK
         t.rod_width = ROD
         if length < shortest:
             ctx.note(f"{pp.name}: the rod is built {shortest - length:.1f} mm longer than the "

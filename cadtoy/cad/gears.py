@@ -15,6 +15,7 @@ from cadtoy.cad.cams import FLAT, bevel_place, tolerance
 from cadtoy.cad.context import Guide, Shaft
 from cadtoy.cad.model import AXLE, Probe, frame, rigid, rotations, transform
 from cadtoy.mechanisms.base import FAB
+from cadtoy.mechanisms.belt_pulley import GROOVE_ANGLE, LAND
 from part_templates import CrankDisc, Pulley, bevel_pair, spur_pair
 from part_templates._geometry import mount_on_axle
 from part_templates.axles import Axle
@@ -193,7 +194,7 @@ def build_belt(ctx, pp) -> None:
     off = ctx.offset(pp)
     theta = ctx.theta[pp.axis]
     d1, d2 = int(part.d1), int(part.d2)
-    cord = 3.0 if min(d1, d2) >= 16 else 2.0
+    cord = part.cord
     if pp.to_axis is not None:
         to = ctx.design.axis(pp.to_axis)
         here = ctx.design.axis(pp.axis)
@@ -270,10 +271,10 @@ PIN_L = 6.0
 
 
 def _pulley(ctx, pp, d: int, cord: float, axle: float):
-    for cord_d, angle in ((cord, 50.0), (2.0, 60.0), (1.5, 60.0)):
+    for cord_d, angle in ((cord, GROOVE_ANGLE), (2.0, 60.0), (1.5, 60.0)):  # fallbacks: narrower
         try:
             return Pulley(pitch_diameter=float(d), cord_diameter=cord_d, groove_angle=angle,
-                          land=1.5, axle_diameter=axle, axle_flat=FLAT, printer=ctx.printer)
+                          land=LAND, axle_diameter=axle, axle_flat=FLAT, printer=ctx.printer)
         except ValueError as exc:
             last = exc
     raise ValueError(f"{pp.name}: a {d} mm pulley cannot be printed on a {axle:g} mm axle "

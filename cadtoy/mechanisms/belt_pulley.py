@@ -21,6 +21,8 @@ from cadtoy.mechanisms.base import FAB, ParamSpec, Part, check_choice
 
 DIAMETERS = (12, 16, 20, 24, 30, 36, 40, 48, 60)  # printable pitch diameters, mm
 MIN_WRAP = 120.0  # degrees of belt contact on the small pulley
+GROOVE_ANGLE, LAND = 50.0, 1.5  # the pulleys' V-groove (included, degrees) and rims, mm
+RIM = 2.0  # the rim's reach past the pitch circle in the proxies (a 3 mm cord's is 1.5), mm
 
 
 def belt_ratio(d1: int, d2: int, crossed: bool) -> Fraction:
@@ -78,25 +80,49 @@ class BeltPulley(Part):
         return self.ratio.denominator
 
     @classmethod
-    def for_ratio(cls, ratio: Fraction, source, target) -> BeltPulley:
+    def for_ratio(cls, ratio: Fraction, source, target, room=None) -> BeltPulley:
         """A belt from the axis at ``source`` (y, z) to the one at ``target`` turning it
         ``ratio`` times per turn: exact when a pair of ``DIAMETERS`` gives |ratio| and fits
         between the axes (the largest such pair, for grip), else the nearest ratio that fits.
-        The crank is left at radius 0 (the driven axle is the output)."""
-        delta = np.asarray(target, float) - np.asarray(source, float)
+        ``room`` (y lo, y hi), mm: where the pulleys (rim plus ``FAB.clearance``) must stay,
+        the box's floor and top plate; pairs that leave it count as not fitting. The crank is
+        left at radius 0 (the driven axle is the output)."""
+        source, target = np.asarray(source, float), np.asarray(target, float)
+        delta = target - source
         dist = float(np.hypot(*delta))
         crossed = Fraction(ratio) < 0
         want = abs(Fraction(ratio))
 
         def fits(a, b):
             part = cls(d1=a, d2=b, crossed=crossed, dist=dist, radius=0.0, ox=0.0)
-            return not part.violations()
+            return not part.outside(source[0], target[0], room) and not part.violations()
 
         pairs = sorted(((abs(Fraction(a, b) - want), -(a + b), a, b)
                         for a in DIAMETERS for b in DIAMETERS), key=lambda t: t[:2])
         best = next((t for t in pairs if fits(t[2], t[3])), pairs[0])
         return cls(d1=best[2], d2=best[3], crossed=crossed, dist=dist,
                    heading=float(np.arctan2(delta[1], delta[0])), radius=0.0, ox=0.0)
+
+    def outside(self, y1: float, y2: float, room) -> bool:
+        """Whether a pulley's rim (plus ``FAB.clearance``) leaves ``room`` (y lo, y hi; None:
+        anywhere goes) with the driving axle at height ``y1`` and the driven one at ``y2``, mm."""
+        if room is None:
+            return False
+        return any(y - r < room[0] or y + r > room[1] for y, r in (
+            (y1, self.d1 / 2 + RIM + FAB.clearance), (y2, self.d2 / 2 + RIM + FAB.clearance)))
+
+    @property
+    def cord(self) -> float:
+        """O-ring cord diameter: 3 mm when both pulleys are 16 mm or more, else 2 mm."""
+        return 3.0 if min(self.d1, self.d2) >= 16 else 2.0
+
+    @property
+    def width(self) -> float:
+        """Width of both pulleys along their axles as ``part_templates/pulleys.py`` builds
+        them (the groove's flanks for the cord, a land each side), mm."""
+        half = np.radians(GROOVE_ANGLE) / 2
+        rc = self.cord / 2
+        return float(2 * (rc * (1 + 1 / np.sin(half)) * np.tan(half) + LAND))
 
     @property
     def belt_length(self) -> float:
@@ -136,11 +162,12 @@ class BeltPulley(Part):
         a = np.linspace(0, 2 * np.pi, 16, endpoint=False)
         ring = np.column_stack([np.zeros(16), np.cos(a), np.sin(a)])
         pts = np.vstack([ring * self.d1 / 2, c + ring * self.d2 / 2])
-        belt = np.vstack([pts + [x, 0, 0] for x in (-FAB.plate / 2, FAB.plate / 2)])
+        w = self.width
+        belt = np.vstack([pts + [x, 0, 0] for x in (-w / 2, w / 2)])
         end = self.handle(theta)
         hub = np.tile(c + [self.ox, 0, 0], (n, 1))
-        return [px.cylinder("pulley_1", [0, 0, 0], [1, 0, 0], self.d1 / 2 + 2, FAB.plate, n),
-                px.cylinder("pulley_2", c, [1, 0, 0], self.d2 / 2 + 2, FAB.plate, n),
+        return [px.cylinder("pulley_1", [0, 0, 0], [1, 0, 0], self.d1 / 2 + RIM, w, n),
+                px.cylinder("pulley_2", c, [1, 0, 0], self.d2 / 2 + RIM, w, n),
                 px.Proxy("belt", "convex", (), px.rot_x(np.zeros(n)), np.zeros((n, 3)), belt,
                          static=True),
                 px.segment_box("crank", hub, end, [1, 0, 0], FAB.bar, FAB.plate, pad=FAB.hub)]

@@ -135,8 +135,11 @@ class CrankSlider(Part):
                     px.moving_cylinder("pin", peg, [1, 0, 0], L.pin / 2 + pad,
                                        hi - lo + 2 * pad)]
         x_rod = L.x_rod
+        # a coupler point beyond an eye carries the rod on to it (the CAD's rod extension)
+        a, b = (min(self.lam, 0.0), max(self.lam, 1.0)) if self.follower == "coupler" else (0, 1)
         out = [crankshaft(self.r, n),
-               px.segment_box("rod", at(pin, x_rod), at(slider, x_rod), [1, 0, 0],
+               px.segment_box("rod", at(pin + a * (slider - pin), x_rod),
+                              at(pin + b * (slider - pin), x_rod), [1, 0, 0],
                               L.rod_width + 2 * pad, L.rod + 2 * pad,
                               pad=L.rod_width / 2 + pad)]
         lo, hi = self.stroke

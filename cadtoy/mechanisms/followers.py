@@ -39,9 +39,10 @@ FOLLOWER_PARAMS = {
 GRID = np.linspace(0.0, 2 * np.pi, 120, endpoint=False)  # cam angles where margins are checked
 _GRID_COS, _GRID_SIN = np.cos(-GRID), np.sin(-GRID)
 TRANSLATING_PRESSURE = 30.0  # degrees
+FORK_CHEEK, FORK_GAP = 2.4, 0.3  # a roller fork's cheeks and their gap to the roller, mm
 # shortest printed translating followers (cadtoy/cad/cams.py): a roller's fork above its
-# centre (clearance 0.3 + cheek 2.4) and one rod width, mm; a flat foot (3) and a rod width
-ROLLER_FORK = 0.3 + 2.4 + FAB.bar + 0.1
+# centre (gap + cheek) and one rod width, mm; a flat foot (3) and a rod width
+ROLLER_FORK = FORK_GAP + FORK_CHEEK + FAB.bar + 0.1
 FLAT_ROD = 3.0 + FAB.bar + 0.5
 ROCKER_PRESSURE = 35.0
 
@@ -310,6 +311,12 @@ class Cam(Part):
         i = (c[:, None] * prof[:, 0] - s[:, None] * prof[:, 1]).argmax(1)
         return float(np.abs(s * prof[i, 0] + c * prof[i, 1]).max())
 
+    @property
+    def foot_radius(self) -> float:
+        """Flat face: radius of the round foot the CAD builds (``cadtoy/cad/cams.py``): the
+        face's half width plus 2 mm, at least the cam's thickness plus 8 mm across, mm."""
+        return max(self.face_halfwidth + 2.0, FAB.plate / 2 + 4.0, FAB.bar / 2 + 3.0)
+
     # --- envelope -------------------------------------------------------------------------
     def proxies(self, theta) -> list[px.Proxy]:
         theta = np.asarray(theta, float)
@@ -323,17 +330,19 @@ class Cam(Part):
             top = foot + [0.0, self.rod, 0.0]
             if f == "translating_roller":
                 out.append(px.moving_cylinder("roller", foot, [1, 0, 0], self.roller, FAB.plate))
-            elif f == "translating_flat":
-                size = (FAB.plate, 3.0, 2 * self.face_halfwidth + FAB.bar)
-                out.append(px.Proxy("face", "box", size, px.rot_x(np.zeros(n)),
-                                    foot + [0.0, 1.5, 0.0]))
-            else:
-                r = self.face_halfwidth + FAB.bar / 2
-                out.append(px.moving_cylinder("face", foot + [0, 1.5, 0], [0, 1, 0], r, 3.0))
+                # the fork: cheeks beside the roller from below its pin to above it
+                lo, hi = -1.8 - FORK_CHEEK, self.roller + FORK_GAP + FORK_CHEEK
+                size = (FAB.plate + 2 * (FORK_GAP + FORK_CHEEK), hi - lo, FAB.bar)
+                out.append(px.Proxy("fork", "box", size, px.rot_x(np.zeros(n)),
+                                    foot + [0.0, (lo + hi) / 2, 0.0]))
+            else:  # the round foot
+                out.append(px.moving_cylinder("face", foot + [0, 1.5, 0], [0, 1, 0],
+                                              self.foot_radius, 3.0))
             out.append(px.segment_box("rod", foot, top, [1, 0, 0], FAB.bar, FAB.bar))
             end = self.handle(theta)
             if np.abs(end - top).max() > FAB.bar:
-                out.append(px.segment_box("link", top, end, [0, 1, 0], FAB.bar, FAB.bar))
+                out.append(px.segment_box("link", top, end, [0, 1, 0], FAB.bar, FAB.bar,
+                                          pad=FAB.bar / 2))  # the arm, as the CAD pads it
             if f == "helical":
                 out.extend(self._spin_proxies(n))
             return out

@@ -12,6 +12,7 @@ import numpy as np
 
 from cadtoy.analysis import Analysis, analyze_toy
 from cadtoy.kinematics import decompose, needs_decomposition, slot_drive
+from cadtoy.mechanisms.base import FAB, Part
 from cadtoy.mechanisms.fitting import FitResult, candidates_for, fit_part
 from cadtoy.spec.model import Handle, Toy
 from cadtoy.synthesis.collision import Body, pair_depth
@@ -21,7 +22,14 @@ from cadtoy.synthesis.evaluate import COLLAR_W, WALL, box_body, top_body
 TRAIN_SETBACK = 15.0  # mm from the front hand's hinge back to the gear train's front layer
 TRAIN_FACE = 6.0  # mm face width of a train gear's collision proxy
 CLASH_PENALTY = 0.01  # of the box diagonal, added to the rms of a fit that hits the box
-BELT_END = 6.0  # mm from the end of the shared stretch of two axes to the belt's plane
+SETTLE_RMS = 0.005  # of the box diagonal: how much worse a start's fit may get to fit the box
+SETTLE_WEIGHTS = (1.0, 3.0, 10.0)  # penalties per mm² a proxy pokes out of the box (vs error mm²)
+SETTLE_EVALS = 400  # nlopt evaluations of one settle
+REFIT_FRAMES = 25  # frames a settle fits on (a subsample)
+BAD = 1e12  # objective of an infeasible settle step
+BELT_END = 8.0  # mm from the end of the shared stretch of two axes to the belt's plane: a
+# box wall (3), half the widest pulley (3.9) and 1 mm clearance
+BELT_REACH = 30.0  # mm a driven axis may be lengthened to give its belt room beside its parts
 MOUNT_SHIFTS = (0.0, -0.1, 0.1, -0.2, 0.2)  # of the box length, tried in this order
 AXLE_REACH = 5.0  # mm beyond an axis' x range where a handle counts as over its axle
 BELT_ROOM = 4.0  # mm kept round a belt's pulleys and run from what does not turn with it
@@ -88,7 +96,7 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
     the box's floor or walls counting as ``CLASH_PENALTY`` of the box diagonal worse (the
     annealer can often move it clear). A fit that pokes out of the box (or into the top plate)
     is replaced by a twin making the same motion in another layout (``twins``) that pokes out
-    less."""
+    less; the one chosen, if it still pokes out, is refitted into the box (`settle_in_box`)."""
     theta = axis.angles(toy.times)
     good = 1e-3 * toy.box.diagonal
     box, top = box_body(toy), top_body(toy)
@@ -119,10 +127,15 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
                 key = (not fit.feasible, outside,
                        max(fit.rms_mm, good) + clash * CLASH_PENALTY * toy.box.diagonal)
                 if best is None or key < best[0]:
-                    best = (key, (category, target, s, fit))
+                    best = (key, (category, target, s, fit), (local, mount, depth))
                 if fit.feasible and not clash and not outside and fit.rms_mm <= good:
                     break
-    return None if best is None else best[1]
+    if best is None:
+        return None
+    (category, target, s, fit), (local, mount, depth) = best[1], best[2]
+    if sum(depth):  # still poking out: refit it into the box where the error allows
+        fit = _settled(fit, local, theta, mount, toy, box, top, depth)
+    return category, target, s, fit
 
 
 def _fitting_twin(fit: FitResult, local: np.ndarray, theta: np.ndarray, mount: np.ndarray,
@@ -146,6 +159,76 @@ def _fitting_twin(fit: FitResult, local: np.ndarray, theta: np.ndarray, mount: n
         if sum(dt) < sum(d):
             fit, d = dataclasses.replace(fit, part=twin, rms_mm=rms), dt
     return fit, d
+
+
+def _settled(fit: FitResult, local: np.ndarray, theta: np.ndarray, mount: np.ndarray,
+             toy: Toy, box: Body, top: Body, d: tuple[float, float]) -> FitResult:
+    """``fit`` or the `settle_in_box` refit (one per penalty weight in ``SETTLE_WEIGHTS``: the
+    optimiser's end is sensitive to it) that pokes out of the box least, by less than ``d``
+    (box, plate depths before), with its error grown by at most ``SETTLE_RMS`` of the
+    diagonal."""
+    best, key = fit, (sum(d), fit.rms_mm)
+    for weight in SETTLE_WEIGHTS:
+        inside = settle_in_box(fit.part, local, theta, mount, toy, weight)
+        rms = float(np.sqrt(((inside.handle(theta) - local) ** 2).sum(1).mean()))
+        if rms > fit.rms_mm + SETTLE_RMS * toy.box.diagonal:
+            continue
+        body = Body(inside.proxies(theta), mount)
+        k = (pair_depth(body, box) + pair_depth(body, top), rms)
+        if k < key:
+            best, key = dataclasses.replace(fit, part=inside, rms_mm=rms), k
+    return best
+
+
+def settle_in_box(part: Part, local: np.ndarray, theta: np.ndarray, mount: np.ndarray,
+                  toy: Toy, weight: float, evals: int = SETTLE_EVALS) -> Part:
+    """``part`` refitted (nlopt LN_BOBYQA from its parameters) to its handle target ``local``
+    (N, 3) with how far its proxies' boxes poke out of the box's interior (the floor, the
+    walls, and the top plate for what must stay under it) as a penalty, ``weight`` per mm²
+    against the squared handle error: the start's parts then need not be untangled from the
+    box by the annealer. mm, rad."""
+    import nlopt
+
+    from cadtoy.synthesis.evaluate import THROUGH_TOP
+
+    lo_box = toy.box.min + WALL
+    hi_box = toy.box.min + toy.box.size - WALL
+    lo, hi = (np.array(b) for b in zip(*[(sp.lo, sp.hi) for sp in
+                                          part.param_specs(toy.box.size)[:len(part.names())]],
+                                         strict=True))
+    v0 = np.clip(part.vector(), lo, hi)
+    step = max(1, len(theta) // REFIT_FRAMES)
+    th, goal = theta[::step], local[::step]
+
+    def cost(v, grad):
+        try:
+            q = part.with_vector(v)
+        except ValueError:
+            return BAD
+        if q.violations():
+            return BAD
+        err = float(((q.handle(th) - goal) ** 2).sum(1).mean())
+        out = 0.0
+        for px_ in q.proxies(th):
+            box = px_.aabb() + mount  # (N, 2, 3)
+            top = box[:, 1, 1] - hi_box[1] if px_.name not in THROUGH_TOP else 0.0
+            low = np.maximum(lo_box - box[:, 0], 0.0)
+            high = np.maximum(box[:, 1] - hi_box, 0.0)
+            high[:, 1] = np.maximum(top, 0.0)
+            out += float((low ** 2).sum() + (high ** 2).sum()) / len(th)
+        return err + weight * out
+
+    opt = nlopt.opt(nlopt.LN_BOBYQA, len(v0))
+    opt.set_lower_bounds(lo)
+    opt.set_upper_bounds(hi)
+    opt.set_min_objective(cost)
+    opt.set_maxeval(evals)
+    nlopt.srand(0)
+    try:
+        v = opt.optimize(v0)
+    except (nlopt.RoundoffLimited, ValueError):
+        return part
+    return part.with_vector(v) if cost(v, None) < cost(v0, None) else part
 
 
 def default_axis(toy: Toy) -> AxisState:
@@ -232,7 +315,7 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
         trained = frozenset(n for n, _ in toy.gear_train.driven) if toy.gear_train else frozenset()
         analysis = analyze_toy(toy, trained)
         axes = restack(reparent(axes_from(analysis), toy.box), analysis) or (default_axis(toy),)
-        axes, transmission, belt_warnings = belts(axes)
+        axes, transmission, belt_warnings = belts(axes, belt_room(toy.box))
         main = next(a for a in axes if a.main)
         parts, targets, cats, fits = [], {}, {}, {}
         if toy.gear_train is not None:
@@ -291,8 +374,31 @@ def place_belts(design: Design) -> Design:
         gaps = [np.maximum(spans[:, 0] - (x + own[1]), (x + own[0]) - spans[:, 1]).min()
                 for x in xs]
         best = xs[int(np.argmax(gaps))]
+        if max(gaps) < FAB.clearance:  # no room on the shared stretch: lengthen the driven axis
+            design, best = _beside(design, belt, spans, own, best)
         design = design.with_part(belt.replace(s=float(best)))
     return design
+
+
+def _beside(design: Design, belt: PlacedPart, spans: np.ndarray, own: np.ndarray,
+            best: float) -> tuple[Design, float]:
+    """Where ``belt`` clears ``spans`` (k, 2) world x by ``FAB.clearance`` if its driven axis
+    is lengthened (by at most ``BELT_REACH``) while the belt stays in its driving axis' range:
+    the least lengthening, then the widest gap. Returns (design with the axis lengthened, belt
+    x); ``best`` is kept when there is no such place."""
+    a, b = design.axis(belt.axis), design.axis(belt.to_axis)
+    xs = np.arange(a.x_lo + BELT_END, a.x_hi - BELT_END + 1e-9, 1.0)
+    gaps = np.maximum(spans[None, :, 0] - (xs[:, None] + own[1]),
+                      (xs[:, None] + own[0]) - spans[None, :, 1]).min(1)
+    longer = np.maximum.reduce([np.zeros_like(xs), b.x_lo - (xs - BELT_END),
+                                xs + BELT_END - b.x_hi])
+    ok = (gaps >= FAB.clearance) & (longer <= BELT_REACH)
+    if not ok.any():
+        return design, best
+    k = min(np.flatnonzero(ok), key=lambda k: (longer[k], -gaps[k]))
+    x = float(xs[k])
+    axis = dataclasses.replace(b, x_lo=min(b.x_lo, x - BELT_END), x_hi=max(b.x_hi, x + BELT_END))
+    return design.with_axis(axis), x
 
 
 def _crosses(belt, a: AxisState, b: AxisState, c: AxisState) -> bool:
@@ -304,6 +410,12 @@ def _crosses(belt, a: AxisState, b: AxisState, c: AxisState) -> bool:
     return float(np.linalg.norm(m - (p + t * (q - p)))) < reach
 
 
+def belt_room(box) -> tuple[float, float]:
+    """(y lo, y hi) the belts' pulleys must stay between: the floor's top, the top plate's
+    underside, mm."""
+    return float(box.min[1]) + WALL, float(box.max[1]) - WALL
+
+
 def reparent(axes: tuple[AxisState, ...], box) -> tuple[AxisState, ...]:
     """Drive each belt-driven axis that does not meet its parent in x from an earlier axis it
     does meet (the main axis spans the box, so there is one), rather than stretching it over
@@ -311,7 +423,7 @@ def reparent(axes: tuple[AxisState, ...], box) -> tuple[AxisState, ...]:
     speed ratio first, then the nearest; only one whose belt's pulleys fit ``box``'s height."""
     from cadtoy.mechanisms.belt_pulley import BeltPulley
 
-    lo, hi = float(box.min[1]) + WALL, float(box.max[1]) - WALL
+    room = belt_room(box)
     out = list(axes)
     for i, a in enumerate(out):
         if a.parent is None:
@@ -319,12 +431,11 @@ def reparent(axes: tuple[AxisState, ...], box) -> tuple[AxisState, ...]:
         parent = next(p for p in out if p.name == a.parent)
         if _overlap(a, parent) >= 2 * BELT_END:
             continue
-        belts = {p.name: BeltPulley.for_ratio(a.turns / p.turns, p.position, a.position)
+        belts = {p.name: BeltPulley.for_ratio(a.turns / p.turns, p.position, a.position, room)
                  for p in out[:i] if _overlap(a, p) >= 2 * BELT_END}
         # both pulleys between the floor and the top plate
-        meet = [p for p in out[:i] if p.name in belts
-                and all(lo <= y - d / 2 and y + d / 2 <= hi
-                        for y, d in ((p.y, belts[p.name].d1), (a.y, belts[p.name].d2)))]
+        meet = [p for p in out[:i] if p.name in belts and not belts[p.name].outside(
+            p.y, a.y, room)]
         if meet:
             best = min(meet, key=lambda p, a=a, belts=belts: (
                 belts[p.name].ratio != a.turns / p.turns,
@@ -369,13 +480,13 @@ def restack(axes: tuple[AxisState, ...], analysis: Analysis) -> tuple[AxisState,
     return tuple(out[a.name] for a in axes)
 
 
-def belts(axes: tuple[AxisState, ...]
+def belts(axes: tuple[AxisState, ...], room: tuple[float, float]
           ) -> tuple[tuple[AxisState, ...], tuple[PlacedPart, ...], list[str]]:
     """A belt-pulley from each belt-driven axis's parent to it (paper 5.2), near one end of
     the stretch where both axes run (a driven axis that does not reach its parent's
     x range is extended into it). The axes come back with those extents and the turns the belts
     really give (the nearest printable pulley pair when the ratio is not exact, with a
-    warning)."""
+    warning). ``room``: the heights the pulleys stay between (`belt_room`)."""
     from cadtoy.mechanisms.belt_pulley import BeltPulley
 
     out, turns, warnings = [], {a.name: a.turns for a in axes}, []
@@ -392,7 +503,7 @@ def belts(axes: tuple[AxisState, ...]
                 a = dataclasses.replace(a, x_lo=parent.x_hi - 2 * BELT_END)
             axes[i] = a
             lo, hi = max(a.x_lo, parent.x_lo), min(a.x_hi, parent.x_hi)
-        pulley = BeltPulley.for_ratio(a.turns / parent.turns, parent.position, a.position)
+        pulley = BeltPulley.for_ratio(a.turns / parent.turns, parent.position, a.position, room)
         turns[a.name] = turns[parent.name] * pulley.ratio
         if turns[a.name] != a.turns:
             warnings.append(f"{a.name}: no printable pulley pair gives {a.turns / parent.turns}"

@@ -12,7 +12,7 @@ from cadtoy.mechanisms.base import Part
 from cadtoy.mechanisms.fitting import CANDIDATES, candidates_for, fit_part
 from cadtoy.spec.model import Toy
 from cadtoy.synthesis.design import Design, PlacedPart
-from cadtoy.synthesis.initialize import part_target
+from cadtoy.synthesis.initialize import belt_room, part_target
 
 ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
 LENGTH_STEP = 1.0 / 20.0  # δ_s for lengths, of the box diagonal
@@ -84,14 +84,19 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
     return part.with_vector(v)
 
 
-def rebelt(design: Design, axis: str) -> Design:
-    """Refit the belt-pulleys touching ``axis`` to its new place, ratios kept."""
+def rebelt(design: Design, axis: str, room: tuple[float, float]) -> Design | None:
+    """Refit the belt-pulleys touching ``axis`` to its new place, ratios kept; None when no
+    printable pulley pair gives a belt's ratio at the new distance (the axes' speeds would
+    change) or none fits there at all. ``room``: the heights the pulleys should stay between
+    (`cadtoy.synthesis.initialize.belt_room`; pairs inside it are preferred)."""
     from cadtoy.mechanisms.belt_pulley import BeltPulley
 
     for p in design.parts:
         if p.to_axis is not None and axis in (p.axis, p.to_axis):
             src, dst = design.axis(p.axis), design.axis(p.to_axis)
-            belt = BeltPulley.for_ratio(p.part.ratio, src.position, dst.position)
+            belt = BeltPulley.for_ratio(p.part.ratio, src.position, dst.position, room)
+            if belt.ratio != p.part.ratio or belt.violations():
+                return None
             design = design.with_part(p.replace(part=belt))
     return design
 
@@ -224,8 +229,8 @@ class Proposals:
                     and lo[2] + margin[2] < z < hi[2] - margin[2]):
                 return None
             moved = rebelt(design.with_axis(dataclasses.replace(a, y=float(y), z=float(z))),
-                           a.name)
-            return self.follow(design, moved, a.name)
+                           a.name, belt_room(self.toy.box))
+            return None if moved is None else self.follow(design, moved, a.name)
         pool = [q for q in design.parts if q.name in focus] if focus else list(design.parts)
         p = pool[int(self.rng.integers(len(pool)))]
         a = design.axis(p.axis)

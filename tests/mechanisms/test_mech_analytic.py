@@ -286,6 +286,17 @@ def test_belt_for_ratio_is_exact_when_a_pair_fits():
     assert r.ratio == Fraction(-3, 2) and r.crossed
 
 
+def test_belt_for_ratio_keeps_the_pulleys_in_the_box_height():
+    """The largest exact pair grips best but may reach the top plate: with ``room`` the
+    largest pair that stays between the floor and the plate wins (issue 7's new-year)."""
+    src, dst = np.array([45.0, 135.0]), np.array([70.0, 50.0])
+    free = BeltPulley.for_ratio(Fraction(1, 2), src, dst)
+    assert free.outside(45.0, 70.0, (3.0, 87.0))  # the 60 mm pulley reaches past y = 87
+    held = BeltPulley.for_ratio(Fraction(1, 2), src, dst, (3.0, 87.0))
+    assert held.ratio == Fraction(1, 2) and not held.violations()
+    assert not held.outside(45.0, 70.0, (3.0, 87.0)) and held.d2 < free.d2
+
+
 @pytest.mark.parametrize(("cls", "follower"), [
     (EllipseCam, "translating_flat"), (EllipseCam, "translating_roller"),
     (EllipseCam, "rocker_x"), (EllipseCam, "rocker_z"), (DoubleCam, "helical"),

@@ -1,22 +1,29 @@
 """The start's layout (issue 7): split axes stacked so rods do not cross axles, belts from an
 axis each driven axis meets, a quick-return turned to fit the box, belts off other axles."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from cadtoy.analysis import analyze_toy
+from cadtoy.mechanisms.belt_pulley import DIAMETERS
 from cadtoy.mechanisms.quick_return import QuickReturn
 from cadtoy.spec import load_toy
+from cadtoy.synthesis.design import Design
 from cadtoy.synthesis.initialize import (
     AXLE_REACH,
     BELT_END,
+    BELT_REACH,
     axes_from,
+    belt_room,
     initialize,
+    place_belts,
     reparent,
     restack,
 )
+from cadtoy.synthesis.moves import rebelt
 
 SITE = Path(__file__).resolve().parents[2] / "examples" / "construction-site" / "toy.yaml"
 
@@ -63,6 +70,17 @@ def test_no_handle_sits_under_a_higher_axle_of_its_cluster(site):
                 assert not b.x_lo - AXLE_REACH <= x <= b.x_hi + AXLE_REACH, (h, b.name)
 
 
+def _clashes(design, belt):
+    lo, hi = np.array(belt.part.x_extent()) + belt.s
+    out = []
+    for p in design.parts:
+        if p.name != belt.name and {p.axis, p.to_axis} & {belt.axis, belt.to_axis}:
+            plo, phi = np.array(p.part.x_extent()) + p.s
+            if not (hi <= plo or phi <= lo):
+                out.append(p.name)
+    return out
+
+
 def test_start_is_deterministic_and_belts_clear_other_axles(site):
     toy, _ = site
     one = initialize(toy, np.random.default_rng(0)).design
@@ -70,9 +88,29 @@ def test_start_is_deterministic_and_belts_clear_other_axles(site):
     assert [(p.name, p.s, p.part) for p in one.parts] == [(p.name, p.s, p.part) for p in two.parts]
     qr = next(p for p in one.parts if p.type == "quick_return")
     assert qr.part.pivot == pytest.approx(0.0, abs=1e-6)  # pivot above: inside the box
-    for belt in (p for p in one.parts if p.to_axis is not None):
-        lo, hi = np.array(belt.part.x_extent()) + belt.s
-        for p in one.parts:
-            if p is not belt and {p.axis, p.to_axis} & {belt.axis, belt.to_axis}:
-                plo, phi = np.array(p.part.x_extent()) + p.s
-                assert hi <= plo or phi <= lo, (belt.name, p.name)
+    # the right end is crowded (belts 1 and 3 and a cam share 28 mm of axis-2): belt 1 alone
+    # has room once axis-2 is lengthened beside its cam
+    assert not _clashes(one, one.part("belt_pulley-2"))
+    alone = Design(one.axes, tuple(p for p in one.parts if p.name != "belt_pulley-3"))
+    placed = place_belts(alone)
+    belt = placed.part("belt_pulley-1")
+    assert not _clashes(placed, belt)
+    a2 = placed.axis("axis-2")
+    assert a2.x_lo <= belt.s - BELT_END and a2.x_lo >= one.axis("axis-2").x_lo - BELT_REACH
+
+
+def test_an_axis_move_never_changes_a_belts_ratio(site):
+    """Moving a belt's axes so close that no printable pair gives the ratio is refused (the
+    driven axis would turn at another speed than its motion needs: issue 7's construction-site
+    ended with a 1/3 belt on a 1/4 axis)."""
+    toy, _ = site
+    design = initialize(toy, np.random.default_rng(0)).design
+    belt = next(p for p in design.parts if p.to_axis is not None and abs(p.part.ratio) != 1)
+    src, dst = design.axis(belt.axis), design.axis(belt.to_axis)
+    # put the driven axis just beyond the smallest pulleys' reach of its source
+    close = src.position + (dst.position - src.position) / np.linalg.norm(
+        dst.position - src.position) * (min(DIAMETERS) + 1.5)
+    moved = design.with_axis(dataclasses.replace(dst, y=float(close[0]), z=float(close[1])))
+    assert rebelt(moved, dst.name, belt_room(toy.box)) is None
+    kept = rebelt(design, dst.name, belt_room(toy.box))
+    assert kept is not None and kept.part(belt.name).part.ratio == belt.part.ratio
