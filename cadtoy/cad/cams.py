@@ -85,7 +85,7 @@ def _translating(ctx, pp, cam) -> None:
     lift = _lift(part, theta)
     handle = part.handle(theta)
     arm = np.array([handle[0, 0], 0.0, handle[0, 2]])  # a helical rod's arm turns with it
-    if np.hypot(arm[0], arm[2]) < 0.5:
+    if np.hypot(arm[0], arm[2]) < 0.05:  # well inside the handle tolerance: on the rod
         arm = np.zeros(3)
     pr = ctx.printer
     slotted = ctx.slot_side(pp, ROD, -arm) if follower != "helical" else None
