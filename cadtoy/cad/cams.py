@@ -101,10 +101,22 @@ def _translating(ctx, pp, cam) -> None:
                      "beside it; the rod runs up to the slot (the component is carved)")
             slotted, drop = None, 0.0
         elif arm_low < ctx.plate_y[1] + pr.clearance and not through:
-            ctx.note(f"{pp.name}: {pp.drives} comes too close to the top plate for an arm "
-                     "under it to a post beside it; the rod runs up to the slot (the "
-                     "component is carved)")
-            slotted, drop = None, 0.0
+            # no room between the plate and the component: the arm runs under the plate and
+            # the post rises through it (its square hole guides the follower)
+            under = ctx.offset(pp)[1] + lift.max() + float(part.rod) - (
+                ctx.plate_y[0] - pr.clearance)
+            if part.rod - under < 3.0 + ROD + 1.0:  # no printable rod under the arm
+                ctx.note(f"{pp.name}: {pp.drives} comes too close to the top plate for an arm "
+                         "to a post beside it; the rod runs up to the slot (the component is "
+                         "carved)")
+                slotted, drop = None, 0.0
+            else:
+                drop = under
+                slotted["under"] = True
+                ctx.slotted[pp.name] = slotted
+                ctx.note(f"{pp.name}: {pp.drives} sits too close to the top plate for an arm "
+                         "over it: the arm runs under the plate and its post rises through "
+                         "the plate's square hole beside the component")
         else:
             ctx.slotted[pp.name] = slotted
     rod = float(part.rod) - drop
@@ -162,7 +174,11 @@ def _translating(ctx, pp, cam) -> None:
     # the guide: a bushing in the top plate where the rod passes it
     rod_top = lift + top - contact_z + off[1]
     low = lift - contact_z + body_top + off[1]
-    if rod_top.max() > ctx.plate_y[0] and low.min() < ctx.plate_y[1]:
+    if slotted and slotted.get("under"):  # the post, not the rod, passes the plate
+        post = transform(place, (a1[0], a1[1], 0.0))
+        ctx.guides.append(Guide(float(post[0]), float(post[2]), "square_bushing", ROD,
+                                fol.name, ctx.bushing_room(rod_top)))
+    elif rod_top.max() > ctx.plate_y[0] and low.min() < ctx.plate_y[1]:
         xz = transform(place, [0.0, 0.0, 0.0])
         carrier = ctx.carrier(pp)
         orbit = carrier is not None and np.abs(

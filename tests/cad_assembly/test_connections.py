@@ -111,13 +111,18 @@ def test_rod_is_one_solid_when_the_coupler_lies_behind_the_crank_eye(tmp_path):
 
 
 @pytest.mark.slow
-def test_waving_flag_arm_is_driven_from_beside_it_not_carved(tmp_path):
+@pytest.mark.parametrize(("data", "part", "under"), [
+    ("waving-flag.mechanism.json", "double_cam-1", False),
+    # the arm 1 mm over the top plate: the follower's arm runs under the plate, its post
+    # through the plate's square hole (issue 7)
+    ("waving-flag-under-plate.mechanism.json", "ellipse_cam-3", True)])
+def test_waving_flag_arm_is_driven_from_beside_it_not_carved(tmp_path, data, part, under):
     import json
 
     from cadtoy.cad import rebuild
     from cadtoy.cad.build import build_assembly
 
-    data = json.loads((DATA / "waving-flag.mechanism.json").read_text())
+    data = json.loads((DATA / data).read_text())
     data["spec_path"] = str(Path(__file__).resolve().parents[2] / "examples" / "waving-flag"
                             / "toy.yaml")
     mech = tmp_path / "mechanism.json"
@@ -125,16 +130,15 @@ def test_waving_flag_arm_is_driven_from_beside_it_not_carved(tmp_path):
     toy, d, evaluation = rebuild.load(mech)
     asm, ctx, meshes, failed = build_assembly(toy, d, evaluation.sim)
     assert not failed
-    assert "double_cam-1" in ctx.slotted, asm.notes  # the arm-and-post route
+    assert part in ctx.slotted, asm.notes  # the arm-and-post route
+    assert ctx.slotted[part].get("under", False) == under
     assert not [n for n in asm.notes if "carved" in n], asm.notes
-    over = _kinematics(asm, ["double_cam-1"])
-    assert "double_cam-1: pin in arm's slot" in over
+    over = _kinematics(asm, [part])
+    assert f"{part}: pin in arm's slot" in over
     assert all(v <= 0 for v in over.values()), over
-    walls = _walls(asm, ["arm", "double_cam-1-connector", "double_cam-1-follower"],
-                   toy.printer)
+    walls = _walls(asm, ["arm", f"{part}-connector", f"{part}-follower"], toy.printer)
     assert all(w["ok"] for w in walls.values()), walls
     frames = range(toy.frames)
-    for a, b in [("double_cam-1-follower", "arm"), ("double_cam-1-follower",
-                                                    "double_cam-1-connector"),
-                 ("double_cam-1-slot-pin", "arm")]:
+    for a, b in [(f"{part}-follower", "arm"), (f"{part}-follower", f"{part}-connector"),
+                 (f"{part}-slot-pin", "arm"), (f"{part}-follower", "top-plate")]:
         assert _clash(asm, meshes, frames, a, b) < 0.05, (a, b)
