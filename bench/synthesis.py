@@ -1,6 +1,7 @@
-"""Synthesis per bundled example at the paper's 3000 iterations, beside the paper's Table 2
-times (2012 quad-core), the CAD seconds and failed CAD checks of each result, and the
-convergence plot of the paper's Figure 6. ``CADTOY_BENCH_CAD=0`` skips the CAD."""
+"""Synthesis per bundled example at the paper's 3000 iterations (median of
+``CADTOY_BENCH_REPEATS`` runs), beside the paper's Table 2 times (2012 quad-core), the CAD
+seconds and failed CAD checks of each result, and the convergence plot of the paper's Figure 6.
+``CADTOY_BENCH_CAD=0`` skips the CAD."""
 
 from __future__ import annotations
 
@@ -20,6 +21,9 @@ PAPER_SECONDS = {"robot-dj": 52, "crocodile-feeding": 36, "construction-site": 1
                  "new-year": 96, "lazy-drawer-1": 62, "lazy-drawer-2": 37, "lazy-drawer-3": 33,
                  "clock": None}  # the clock (paper Figure 8) is not in Table 2
 CAD = os.environ.get("CADTOY_BENCH_CAD", "1") != "0"
+# synthesis seconds are the median of this many runs ("spread s": slowest less fastest): on a
+# shared 2-core machine one run can come out 30% slow
+REPEATS = int(os.environ.get("CADTOY_BENCH_REPEATS", "3"))
 FIGURE_6_TOY = os.environ.get("CADTOY_BENCH_FIG6", "crocodile-feeding")
 
 
@@ -44,15 +48,20 @@ def run() -> list[dict]:
         if not spec.exists():
             continue
         toy = load_toy(spec)
-        start, cpu = time.perf_counter(), time.process_time()
-        s = synthesize(toy, toy.options.seed, ITERATIONS, progress=False)
-        seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
+        runs = []  # (wall s, cpu s) per repeat; the same seed gives the same design each time
+        for _ in range(REPEATS):
+            start, cpu = time.perf_counter(), time.process_time()
+            s = synthesize(toy, toy.options.seed, ITERATIONS, progress=False)
+            runs.append((time.perf_counter() - start, time.process_time() - cpu))
+        seconds, cpu = (float(np.median(x)) for x in zip(*runs, strict=True))
+        spread = max(r[0] for r in runs) - min(r[0] for r in runs)
         errors = s.best.sim.errors() if s.best.sim is not None else {}
         worst = max((e.rms_error_mm for e in errors.values()), default=float("nan"))
         comps, chains, frames = toy_size(toy)
         rows.append({"toy": name, "components": comps, "chains": chains, "frames": frames,
                      "parts": parts_list(s.best.design), "feasible": s.best.feasible,
-                     "collisions": s.best.collisions, "synth s": seconds, "cpu s": cpu,
+                     "collisions": s.best.collisions, "synth s": seconds,
+                     "spread s": spread, "cpu s": cpu,
                      "paper s": paper if paper else "-",
                      "ratio": seconds / paper if paper else "-", "worst rms mm": worst,
                      "% of diagonal": 100 * worst / toy.box.diagonal, **cad_columns(s)})
