@@ -11,6 +11,7 @@ from cadtoy.spec.model import Toy
 
 VIEWS = (("front", 0, 1), ("top", 0, 2), ("side", 2, 1))
 AXES = "xyz"
+MIN_RANGE = 2.0  # mm: the least y range of a displacement plot
 
 
 def plot_trajectories(path: Path, toy: Toy, simulated: dict[str, RigidMotion]) -> None:
@@ -44,6 +45,10 @@ def plot_trajectories(path: Path, toy: Toy, simulated: dict[str, RigidMotion]) -
         for k, colour in enumerate(("tab:red", "tab:green", "tab:blue")):
             ax.plot(t, target[:, k] - target[0, k], "--", color=colour, lw=1.2)
             ax.plot(t, sim[:, k] - sim[0, k], "-", color=colour, lw=1.2, label=f"d{AXES[k]}")
+        lo, hi = ax.get_ylim()
+        if hi - lo < MIN_RANGE:  # a handle that stays put: no rounding noise blown up
+            mid = (lo + hi) / 2
+            ax.set_ylim(mid - MIN_RANGE / 2, mid + MIN_RANGE / 2)
         ax.set_xlabel("t (cycles)")
         ax.set_ylabel("displacement (mm)")
         angle_t = np.degrees(comp.motion.rotation_angles())
