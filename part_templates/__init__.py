@@ -1,7 +1,7 @@
 """Parametric build123d templates of cadtoy's mechanical parts, with fabrication tolerances.
 
 Every template is a ``build123d.BasePartObject`` (a ``Part``) built in its own frame (see each
-module), sized by a printer profile (``Printer``, or ``cadtoy.spec.model.Printer``). Names are
+module), sized by a printer profile (``Printer``, the one a toy spec's loader builds). Names are
 loaded lazily, so ``import part_templates`` is instant and build123d (4-6 s) is imported by the
 first template used. ``part_templates.cq`` wraps the same shapes for CadQuery.
 """

@@ -1,7 +1,8 @@
 """The printer profile that sizes every tolerance in the templates (TOYSPEC.md ``printer``).
 
-Kept free of build123d so it imports instantly. The templates accept this ``Printer`` or any
-object with the same fields, such as ``cadtoy.spec.model.Printer``.
+Kept free of build123d so it imports instantly: the spec loader builds this ``Printer`` too
+(``cadtoy.spec.model`` re-exports it). The templates accept it or any object with the same
+fields.
 """
 
 from __future__ import annotations

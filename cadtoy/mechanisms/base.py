@@ -290,6 +290,12 @@ class Part:
         """Collision proxies per frame, local frame, for ``theta`` (N,)."""
         raise NotImplementedError
 
+    def placed_proxies(self, theta, plate: float) -> list[Proxy]:
+        """``proxies`` of the part mounted ``plate`` mm under the box's top (local y): a part
+        whose solids stand up through the top plate (a gear system's vertical shafts) adds
+        them here."""
+        return self.proxies(theta)
+
     def period_turns(self) -> int:
         """Axis turns after which the part's motion repeats (an output turning at a ratio
         p/q repeats after q turns)."""

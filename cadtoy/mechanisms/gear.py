@@ -23,6 +23,7 @@ from cadtoy.mechanisms import primitives as prim
 from cadtoy.mechanisms import proxies as px
 from cadtoy.mechanisms.base import FAB, ParamSpec, Part, check_choice, undercut_free
 
+SHAFT_D = 6.0  # mm, the vertical shafts at most (cadtoy/cad/gears.py: the driving axle's stock)
 BEVELS = tuple((a, b) for a in (18, 24, 30, 36, 42) for b in (18, 24, 30, 36))
 SPURS = ((),) + tuple((a, b) for a in (18, 24, 30, 36) for b in (18, 24, 30, 36))
 MAX_TEETH = 72
@@ -164,6 +165,24 @@ class Gear(Part):
                                    m * z / 2 + m, FAB.plate, n))
         top = np.array([at * d[0], self.height - FAB.plate / 2, at * d[2]])
         out.append(px.cylinder("turntable", top, [0, 1, 0], self.radius + FAB.hub, FAB.plate, n))
+        return out
+
+    def placed_proxies(self, theta, plate):
+        """``proxies`` and the vertical shafts ``cadtoy/cad/gears.py`` builds from under each
+        gear up through the top plate (the box's top ``plate`` mm above the axis) or to the
+        turntable's top face, whichever is higher."""
+        out = self.proxies(theta)
+        n, top = len(np.asarray(theta)), max(float(self.height), float(plate))
+        r, m = self.pitch_radii, float(self.module)
+        d = np.array([np.cos(self.heading), 0.0, np.sin(self.heading)])
+        at = 0.0
+        for i in range(max(1, len(self.spur))):
+            if i:
+                at += self.centre_distances[i - 1]
+            lo = r[0] - 2 * m if i == 0 else self.spur_height - FAB.plate / 2 - 1.0
+            if top > lo:
+                out.append(px.cylinder(f"shaft_{i}", at * d + [0.0, (lo + top) / 2, 0.0],
+                                       [0, 1.0, 0], SHAFT_D / 2, top - lo, n))
         return out
 
     @classmethod

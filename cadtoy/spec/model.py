@@ -12,6 +12,7 @@ import numpy as np
 
 from cadtoy.rigid import RigidMotion
 from cadtoy.spec.gear_train import GearTrain
+from part_templates.printer import Printer  # the one printer profile (build123d-free)
 
 PART_TYPES = (
     "ellipse_cam", "snail_cam", "double_cam", "crank_slider", "quick_return", "gear", "belt_pulley",
@@ -149,16 +150,6 @@ class Options:
     iterations: int = 3000
     parts: tuple[str, ...] = PART_TYPES
     decompose: tuple[str, ...] = ()  # components whose motion is driven in their parent's frame
-
-
-@dataclass(frozen=True)
-class Printer:
-    clearance: float = 0.3
-    hole_clearance: float = 0.2
-    nozzle: float = 0.4
-    layer: float = 0.2
-    min_wall: float = 1.2
-    bed: tuple[float, float, float] = (220.0, 220.0, 250.0)
 
 
 @dataclass(frozen=True, eq=False)

@@ -9,7 +9,6 @@ import numpy as np
 
 from cadtoy.kinematics import HandleMotion, Simulation, simulate
 from cadtoy.mechanisms import proxies as px
-from cadtoy.mechanisms.base import FAB
 from cadtoy.mechanisms.proxies import Proxy
 from cadtoy.spec.model import Toy
 from cadtoy.synthesis import cost
@@ -77,23 +76,6 @@ def top_body(toy: Toy, frames: int | None = None) -> Body:
     out = _outside(toy)
     slab = _static_box("plate", [lo[0] - out, hi[1] - WALL, lo[2] - out], hi + out, n)
     return Body([slab], np.zeros(3), skip=THROUGH_TOP)
-
-
-def gear_shafts(part, top: float, n: int) -> list[Proxy]:
-    """The vertical shafts of a gear system, which ``cadtoy/cad/gears.py`` builds from under
-    their gears up to the top plate (or the turntable's top face) and ``Gear.proxies`` leaves
-    out; up to local height ``top`` here. A stopgap until the part's own proxies have them."""
-    r, m = part.pitch_radii, float(part.module)
-    d = np.array([np.cos(part.heading), 0.0, np.sin(part.heading)])
-    out, at = [], 0.0
-    for i in range(max(1, len(part.spur))):
-        if i:
-            at += part.centre_distances[i - 1]
-        lo = r[0] - 2 * m if i == 0 else part.spur_height - FAB.plate / 2 - 1.0
-        if top > lo:
-            out.append(px.cylinder(f"shaft_{i}", at * d + [0.0, (lo + top) / 2, 0.0],
-                                   [0, 1.0, 0], AXLE_D / 2, top - lo, n))
-    return out
 
 
 def axle_diameter(design: Design, axis: str) -> float:
@@ -264,11 +246,8 @@ class Evaluator:
             if q.part is p.part and self.theta(previous.design, q.axis) is theta:
                 return previous.world.bodies[p.name].moved(design.offset(p))
         theta = theta[::stride or self.stride]
-        proxies = p.part.proxies(theta)
-        if p.type == "gear":
-            top = max(float(p.part.height), self.toy.box.max[1] - design.axis(p.axis).y)
-            proxies = proxies + gear_shafts(p.part, top, len(theta))
-        return Body(proxies, design.offset(p))
+        plate = float(self.toy.box.max[1] - design.axis(p.axis).y)
+        return Body(p.part.placed_proxies(theta, plate), design.offset(p))
 
     def rescored(self, e: Evaluation) -> Evaluation:
         """``e`` with its collisions and layout cost measured on every frame (its motions and

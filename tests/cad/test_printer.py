@@ -8,15 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from part_templates.printer import Printer, fits_bed, printer_key
+from part_templates.printer import Printer, fits_bed
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def test_defaults_match_the_spec_printer():
-    from cadtoy.spec.model import Printer as SpecPrinter
-
-    assert printer_key(Printer()) == printer_key(SpecPrinter())
 
 
 @pytest.mark.parametrize("field, value", [("clearance", -0.1), ("min_wall", float("nan")),
