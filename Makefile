@@ -3,7 +3,7 @@ PY      ?= python3.11
 VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
-EXAMPLES := $(notdir $(wildcard examples/*))
+EXAMPLES := $(notdir $(patsubst %/toy.yaml,%,$(wildcard examples/*/toy.yaml)))
 
 .PHONY: help install test test-fast test-slow demo lint bench examples clean $(EXAMPLES)
 
