@@ -204,8 +204,8 @@ def test_prusaslicer_slices_a_plate(tmp_path):
     layout = export_plates(_small_build(), tmp_path, Printer(), gap=6.0)
     plate = next(p for p in layout["plates"] if "floor-1" in p["parts"])
     gcode = tmp_path / "plate.gcode"
-    run = subprocess.run(["prusa-slicer", "--export-gcode", "--output", str(gcode),
-                          str(tmp_path / plate["file"])], capture_output=True, text=True,
-                         timeout=300)
+    run = subprocess.run(["prusa-slicer", "--dont-arrange", "--export-gcode", "--output",
+                          str(gcode), str(tmp_path / plate["file"])], capture_output=True,
+                         text=True, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
     assert gcode.stat().st_size > 10_000
