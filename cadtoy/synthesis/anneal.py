@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cadtoy.synthesis.design import Design
-from cadtoy.synthesis.evaluate import TOP, Evaluation, Evaluator, is_static
+from cadtoy.synthesis.evaluate import Evaluation, Evaluator, is_static
 from cadtoy.synthesis.moves import Proposals
 
 T0 = 10.0
@@ -99,12 +99,9 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
             new_part = proposals.shape(cur.design, p)
             design = None if new_part is None else cur.design.with_part(new_part)
         elif kind == 1:
-            # while escaping, an axis whose parts reach into the top plate is lowered
-            lower = sorted({cur.design.part(n).axis for pair in cur.depths if TOP in pair
-                            for n in pair if not is_static(n)})
             design = proposals.layout(cur.design, {n: b.swept[:, 0]
                                                    for n, b in cur.world.bodies.items()},
-                                      focus if rng.random() < 0.5 else None, lower)
+                                      focus if rng.random() < 0.5 else None)
         elif rng.random() < 0.5:
             design = _type_change(proposals, cur.design, rng)
         else:

@@ -215,21 +215,15 @@ class Proposals:
 
     # --- layout ---------------------------------------------------------------------------
     def layout(self, design: Design, extents: dict[str, np.ndarray],
-               focus: list[str] | None = None, lower: list[str] | None = None
-               ) -> Design | None:
+               focus: list[str] | None = None) -> Design | None:
         """Slide one axis in yz, or one part along its axis (equal odds); ``extents`` gives each
         part's current (lo, hi) x extent, world, mm; the part is drawn from ``focus`` (the
-        colliding ones, while escaping a collision) when given. ``lower``: axes whose parts
-        reach into the top plate; an axis move then lowers one of them half the time."""
+        colliding ones, while escaping a collision) when given."""
         step = LENGTH_STEP * self.diag
         lo, hi = self.toy.box.min, self.toy.box.max
         if self.rng.random() < 0.5:
-            if lower and self.rng.random() < 0.5:
-                a = design.axis(lower[int(self.rng.integers(len(lower)))])
-                y, z = a.y - abs(float(self.rng.normal(0.0, step))), a.z
-            else:
-                a = design.axes[int(self.rng.integers(len(design.axes)))]
-                y, z = np.array([a.y, a.z]) + self.rng.normal(0.0, step, 2)
+            a = design.axes[int(self.rng.integers(len(design.axes)))]
+            y, z = np.array([a.y, a.z]) + self.rng.normal(0.0, step, 2)
             margin = 0.1 * self.toy.box.size
             if not (lo[1] + margin[1] < y < hi[1] - margin[1]
                     and lo[2] + margin[2] < z < hi[2] - margin[2]):

@@ -129,22 +129,3 @@ def test_the_motion_cost_by_shares_is_eq_5(start):
                              np.stack([sim.motions[c.name].R for c in comps]), ev.R_target)
     assert ev.motion_cost(sim) == pytest.approx(whole, rel=1e-12, abs=1e-12)
     assert ev.motion_cost(sim) == ev.motion_cost(sim)  # the kept shares
-
-
-def test_an_axis_reaching_into_the_top_plate_is_lowered_while_escaping(start):
-    """Layout moves given ``lower`` slide that axis down (never up, z kept) half the time."""
-    init, _ = start
-    design = init.design
-    axis = design.axes[0]
-    proposals = Proposals(init.toy, init.categories, {}, np.random.default_rng(5))
-    extents = {p.name: np.array(p.part.x_extent()) + p.s for p in design.parts}
-    lowered = 0
-    for _ in range(200):
-        moved = proposals.layout(design, extents, None, [axis.name])
-        if moved is None:
-            continue
-        a = moved.axis(axis.name)
-        if a.z == axis.z and a.y != axis.y:
-            assert a.y < axis.y
-            lowered += 1
-    assert lowered >= 20
