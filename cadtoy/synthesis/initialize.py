@@ -13,7 +13,7 @@ import numpy as np
 from cadtoy.analysis import Analysis, analyze_toy
 from cadtoy.kinematics import decompose, needs_decomposition, slot_drive
 from cadtoy.mechanisms.base import FAB, Part
-from cadtoy.mechanisms.fitting import FitResult, candidates_for, fit_part
+from cadtoy.mechanisms.fitting import BAD, FitResult, candidates_for, fit_part
 from cadtoy.spec.model import Handle, Toy
 from cadtoy.synthesis.collision import Body, pair_depth
 from cadtoy.synthesis.design import AxisState, Design, PlacedPart
@@ -25,8 +25,7 @@ CLASH_PENALTY = 0.01  # of the box diagonal, added to the rms of a fit that hits
 SETTLE_RMS = 0.005  # of the box diagonal: how much worse a start's fit may get to fit the box
 SETTLE_WEIGHTS = (1.0, 3.0, 10.0)  # penalties per mm² a proxy pokes out of the box (vs error mm²)
 SETTLE_EVALS = 400  # nlopt evaluations of one settle
-REFIT_FRAMES = 25  # frames a settle fits on (a subsample)
-BAD = 1e12  # objective of an infeasible settle step
+REFIT_FRAMES = 25  # at most about this many frames enter a refit (a settle, a proposal's)
 BELT_END = 8.0  # mm from the end of the shared stretch of two axes to the belt's plane: a
 # box wall (3), half the widest pulley (3.9) and 1 mm clearance
 BELT_REACH = 30.0  # mm a driven axis may be lengthened to give its belt room beside its parts
@@ -191,11 +190,10 @@ def settle_in_box(part: Part, local: np.ndarray, theta: np.ndarray, mount: np.nd
 
     from cadtoy.synthesis.evaluate import THROUGH_TOP
 
-    lo_box = toy.box.min + WALL
-    hi_box = toy.box.min + toy.box.size - WALL
-    lo, hi = (np.array(b) for b in zip(*[(sp.lo, sp.hi) for sp in
-                                          part.param_specs(toy.box.size)[:len(part.names())]],
-                                         strict=True))
+    inner_lo = toy.box.min + WALL
+    inner_hi = toy.box.min + toy.box.size - WALL
+    specs = part.param_specs(toy.box.size)[:len(part.names())]
+    lo, hi = np.array([sp.lo for sp in specs]), np.array([sp.hi for sp in specs])
     v0 = np.clip(part.vector(), lo, hi)
     step = max(1, len(theta) // REFIT_FRAMES)
     th, goal = theta[::step], local[::step]
@@ -209,12 +207,12 @@ def settle_in_box(part: Part, local: np.ndarray, theta: np.ndarray, mount: np.nd
             return BAD
         err = float(((q.handle(th) - goal) ** 2).sum(1).mean())
         out = 0.0
-        for px_ in q.proxies(th):
-            box = px_.aabb() + mount  # (N, 2, 3)
-            top = box[:, 1, 1] - hi_box[1] if px_.name not in THROUGH_TOP else 0.0
-            low = np.maximum(lo_box - box[:, 0], 0.0)
-            high = np.maximum(box[:, 1] - hi_box, 0.0)
-            high[:, 1] = np.maximum(top, 0.0)
+        for p in q.proxies(th):
+            aabb = p.aabb() + mount  # (N, 2, 3)
+            low = np.maximum(inner_lo - aabb[:, 0], 0.0)
+            high = np.maximum(aabb[:, 1] - inner_hi, 0.0)
+            if p.name in THROUGH_TOP:  # it passes the top plate's guides and cut-outs
+                high[:, 1] = 0.0
             out += float((low ** 2).sum() + (high ** 2).sum()) / len(th)
         return err + weight * out
 

@@ -12,14 +12,13 @@ from cadtoy.mechanisms.base import Part
 from cadtoy.mechanisms.fitting import CANDIDATES, candidates_for, fit_part
 from cadtoy.spec.model import Toy
 from cadtoy.synthesis.design import Design, PlacedPart
-from cadtoy.synthesis.initialize import belt_room, part_target
+from cadtoy.synthesis.initialize import REFIT_FRAMES, belt_room, part_target
 
 ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
 LENGTH_STEP = 1.0 / 20.0  # δ_s for lengths, of the box diagonal
 TYPE_CHANGE_EVALS = 15  # optimiser iterations fitting the new part of a type change
 REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
 LM_TRIES = 4  # dampings tried at once in one Levenberg-Marquardt step
-REFIT_FRAMES = 25  # at most about this many frames enter a constrained-sampling refit
 _POWERS = 4.0 ** np.arange(LM_TRIES)  # the dampings of one step, times lambda
 
 
