@@ -22,7 +22,7 @@ PAPER_SECONDS = {"robot-dj": 52, "crocodile-feeding": 36, "construction-site": 1
                  "clock": None}  # the clock (paper Figure 8) is not in Table 2
 CAD = os.environ.get("CADTOY_BENCH_CAD", "1") != "0"
 # synthesis seconds are the median of this many runs ("spread s": slowest less fastest): on a
-# shared 2-core machine one run can come out 30% slow
+# shared 2-core machine one run has come out 45% slow
 REPEATS = int(os.environ.get("CADTOY_BENCH_REPEATS", "3"))
 FIGURE_6_TOY = os.environ.get("CADTOY_BENCH_FIG6", "crocodile-feeding")
 

@@ -330,7 +330,8 @@ class Cam(Part):
             top = foot + [0.0, self.rod, 0.0]
             if f == "translating_roller":
                 out.append(px.moving_cylinder("roller", foot, [1, 0, 0], self.roller, FAB.plate))
-                # the fork: cheeks beside the roller from below its pin to above it
+                # the fork: cheeks beside the roller from below its pin (the largest pin's
+                # hole, 3.2 mm, plus 0.2) to above the roller
                 lo, hi = -1.8 - FORK_CHEEK, self.roller + FORK_GAP + FORK_CHEEK
                 size = (FAB.plate + 2 * (FORK_GAP + FORK_CHEEK), hi - lo, FAB.bar)
                 out.append(px.Proxy("fork", "box", size, px.rot_x(np.zeros(n)),
