@@ -25,6 +25,7 @@ T0 = 10.0
 COOLING = 0.9
 STAGE = 300
 MOVE_ODDS = (0.7, 0.2, 0.1)
+_MOVE_CDF = np.cumsum(MOVE_ODDS) / sum(MOVE_ODDS)
 DELAYED = 150
 DELAYED_BATCH = 15
 
@@ -87,7 +88,7 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
         if i and i % STAGE == 0:
             T *= COOLING
             proposals.adapt()
-        kind = rng.choice(3, p=MOVE_ODDS)
+        kind = int(_MOVE_CDF.searchsorted(rng.random(), side="right"))  # rng.choice(3, p=...)
         # while escaping, half the shape and layout moves go to the colliding parts
         focus = [] if hard else sorted({n for pair in cur.depths for n in pair
                                         if not is_static(n)})

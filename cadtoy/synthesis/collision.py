@@ -48,7 +48,7 @@ class Body:
 
     def __post_init__(self):
         if self.local is None:
-            self.local = np.stack([_aabb(p) for p in self.proxies])
+            self.local = _aabbs(self.proxies)
         self.bounds = self.local + self.offset
 
     def __getstate__(self) -> dict:
@@ -81,23 +81,31 @@ class Body:
         return np.array([self.bounds[:, :, 0].min((0, 1)), self.bounds[:, :, 1].max((0, 1))])
 
 
-def _aabb(p: Proxy) -> np.ndarray:
-    """(N, 2, 3) per-frame AABB, local frame, in closed form for boxes and cylinders (the
-    exact bounds of the solid; a static proxy is bounded once)."""
-    R = p.R[:1] if p.static else p.R
-    if p.kind == "box":
-        half = np.abs(R) @ (np.asarray(p.dims) / 2)
-    elif p.kind == "cylinder":
-        radius, length = p.dims
-        axis = R[:, :, 2]
-        half = np.abs(axis) * length / 2 + radius * np.sqrt(np.clip(1 - axis**2, 0, None))
-    else:  # convex hull: bound its vertices (matmul, much faster than einsum here)
-        pts = np.matmul(R, p.local_points().T) + (p.t[:1] if p.static else p.t)[:, :, None]
-        box = np.stack([pts.min(2), pts.max(2)], axis=1)
-        return np.broadcast_to(box, (len(p.t), 2, 3)) if p.static else box
-    t = p.t[:1] if p.static else p.t
-    box = np.stack([t - half, t + half], axis=1)
-    return np.broadcast_to(box, (len(p.t), 2, 3)) if p.static else box
+def _aabbs(proxies: list[Proxy]) -> np.ndarray:
+    """(P, N, 2, 3) per-frame AABBs of ``proxies`` (N frames each), local frame: in closed form
+    for boxes and cylinders (the exact bounds of the solid), all of a kind at once; a convex
+    hull bounds its vertices."""
+    out = np.empty((len(proxies), len(proxies[0].t), 2, 3))
+    for kind in ("box", "cylinder"):
+        idx = [i for i, p in enumerate(proxies) if p.kind == kind]
+        if not idx:
+            continue
+        R = np.stack([proxies[i].R for i in idx])  # (K, N, 3, 3)
+        dims = np.array([proxies[i].dims for i in idx])
+        if kind == "box":
+            half = (np.abs(R) @ (dims[:, None, :, None] / 2))[..., 0]
+        else:
+            axis = R[..., 2]
+            radius, length = dims[:, None, None, 0], dims[:, None, None, 1]
+            half = np.abs(axis) * length / 2 + radius * np.sqrt(np.clip(1 - axis**2, 0, None))
+        t = np.stack([proxies[i].t for i in idx])
+        out[idx, :, 0], out[idx, :, 1] = t - half, t + half
+    for i, p in enumerate(proxies):
+        if p.kind == "convex":  # matmul, much faster than einsum here
+            R, t = (p.R[:1], p.t[:1]) if p.static else (p.R, p.t)
+            pts = np.matmul(R, p.local_points().T) + t[:, :, None]
+            out[i, :, 0], out[i, :, 1] = pts.min(2), pts.max(2)
+    return out
 
 
 def _overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
