@@ -142,6 +142,9 @@ class Part:
     TYPE: ClassVar[str]
     FOLLOWERS: ClassVar[tuple[str, ...]]
     MESSAGES: ClassVar[dict[str, str]]
+    # followers whose output reaches a translational handle by a peg (its "peg" proxy) that
+    # the CAD ends in a bearing block glued to the component (cadtoy/cad/features.py)
+    BEARING_PEGS: ClassVar[tuple[str, ...]] = ()
     follower: str
 
     def __post_init__(self):

@@ -31,6 +31,7 @@ class CrankSlider(Part):
 
     TYPE: ClassVar[str] = "crank_slider"
     FOLLOWERS: ClassVar[tuple[str, ...]] = ("pin", "slider", "coupler")
+    BEARING_PEGS: ClassVar[tuple[str, ...]] = ("coupler",)
 
     follower: str = "slider"
     r: float = 15.0
@@ -113,9 +114,9 @@ class CrankSlider(Part):
 
     def proxies(self, theta):
         """The solids ``cadtoy/cad/linkages.py`` builds (``LINK`` sizes): web 1 (the crank
-        disc), and for the slider and coupler the rod, web 2, the slider block with its pin in
-        the guide sleeve, the sleeve's post down past the part's lowest point (it stands on the
-        floor in CAD), and the link or peg out to the handle."""
+        disc), and for the slider and coupler the rod (and the coupler's arm), web 2, the slider
+        block with its pin in the guide sleeve, the sleeve's post down past the part's lowest
+        point (it stands on the floor in CAD), and the link or peg out to the handle."""
         theta = np.asarray(theta, float)
         n = len(theta)
         L, pad = LINK, LINK.pad
@@ -154,7 +155,13 @@ class CrankSlider(Part):
                                           [1, 0, 0], L.link + 2 * pad, L.link + 2 * pad,
                                           pad=3.0 + pad))
             out += peg_proxies(end, x_b)
-        else:  # the coupler's peg from the rod out to the handle's x
+        else:  # the coupler arm across the rod to the coupler point (the rod template's
+            # stadium, mu long), then the coupler's peg from the rod out to the handle's x
+            if abs(self.mu) > 1e-6:
+                foot = pin + self.lam * (slider - pin)
+                out.append(px.segment_box("rod", at(foot, x_rod), at(end[:, 1:], x_rod),
+                                          [1, 0, 0], L.rod_width + 2 * pad, L.rod + 2 * pad,
+                                          pad=L.rod_width / 2 + pad))
             out += peg_proxies(end, x_rod, 1.5)
         return out
 

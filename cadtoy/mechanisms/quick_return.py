@@ -41,6 +41,7 @@ class QuickReturn(Part):
 
     TYPE: ClassVar[str] = "quick_return"
     FOLLOWERS: ClassVar[tuple[str, ...]] = ("lever_tip", "slider_z")
+    BEARING_PEGS: ClassVar[tuple[str, ...]] = ("lever_tip",)
 
     COMPACT: ClassVar[str | None] = "r"  # a larger scale only moves the pivot and slider out
 

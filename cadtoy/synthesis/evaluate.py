@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import ConvexHull
 
 from cadtoy.kinematics import HandleMotion, Simulation, simulate
 from cadtoy.mechanisms import proxies as px
@@ -18,6 +19,12 @@ from cadtoy.synthesis.design import AxisState, Design, PlacedPart
 BOX = "box"  # the collision body of the box's floor and side walls
 TOP = "top-plate"  # the top plate's slab, which only follower rods, links, shafts may pass
 SUPPORT = "support:"  # + axis name: the axis' axle, its collars and auxiliary walls
+FEATURE = "feature:"  # + component name: the component's shape on its target motion
+ROOM = "room:"  # + component name: the same grown by PEG_ROOM, kept clear by a peg's part
+# a peg's bearing block (cadtoy/cad/features.py) is at least 2 mm long and ends 2 clearances
+# short of the part: the part stays this far from a thin component it drives by such a peg, mm
+PEG_ROOM = 3.0
+PEG_D = 3.0  # mm, the pegs' diameter (cadtoy/cad/linkages.py)
 WALL = 3.0  # mm, the panels' thickness (part_templates.box)
 # what cadtoy/cad/layout.py builds to hold the axles (COLLAR_W, BOSS, AUX_FOOT there)
 COLLAR_W, BOSS, AUX_FOOT, AUX_MARGIN = 6.0, 3.0, 16.0, 8.0
@@ -126,13 +133,64 @@ def support_body(toy: Toy, a: AxisState, ext: tuple[float, float], d: float,
     return Body(out, np.zeros(3))
 
 
+def thin_pegged(toy: Toy) -> set[str]:
+    """Components that a translational handle drives (by a peg along x, for a linkage) and
+    that are too thin across x to be carved for the peg: less than the peg, 2 clearances each
+    side and ``min_wall`` walls (and 1 mm) across y or z. Their part must leave room for the
+    peg's bearing block instead (a 5 mm pole)."""
+    pr = toy.printer
+    thin = PEG_D + 4 * pr.clearance + 2 * pr.min_wall + 1.0
+    out = set()
+    for h in toy.handles:
+        if h.connection == "translational":
+            lo, hi = toy.component(h.component).shape.bounds
+            if min(hi[1:] - lo[1:]) < thin:
+                out.add(h.component)
+    return out
+
+
+def feature_bodies(toy: Toy, stride: int = 1) -> dict[str, Body]:
+    """Every feature component as the convex hull of its shape on its target motion, on every
+    ``stride``-th frame, by body name (``FEATURE`` + component); and each `thin_pegged`
+    component grown by ``PEG_ROOM`` (its hull pushed out along 26 directions; ``ROOM`` +
+    component), which ignores the "peg" proxies."""
+    pegged = thin_pegged(toy)
+    out = {}
+    for c in toy.components:
+        V = np.asarray(c.shape.vertices, float)
+        hull = V[ConvexHull(V).vertices]
+        R, t = c.motion.R[::stride], c.motion.t[::stride]
+        out[FEATURE + c.name] = Body([Proxy(c.name, "convex", (), R, t, hull)], np.zeros(3))
+        if c.name in pegged:
+            grown = (hull[:, None] + PEG_ROOM * _DIRECTIONS).reshape(-1, 3)
+            grown = grown[ConvexHull(grown).vertices]
+            out[ROOM + c.name] = Body([Proxy(c.name, "convex", (), R, t, grown)], np.zeros(3),
+                                      skip=frozenset({"peg"}))
+    return out
+
+
+_DIRECTIONS = np.array([[i, j, k] for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)
+                        if (i, j, k) != (0, 0, 0)], float)
+_DIRECTIONS /= np.linalg.norm(_DIRECTIONS, axis=1, keepdims=True)
+
+
 def ignored_pairs(toy: Toy, design: Design) -> frozenset[tuple[str, str]]:
-    """Part pairs whose collisions are ignored: the two parts of a decomposed motion (paper
-    5.2), which share the parent's axis by design, and the outputs of one gear train (coaxial
-    by design; the train's own layout keeps its gears apart)."""
+    """Pairs whose collisions are ignored: a part with the component it drives and that
+    component's ancestors (its rod or turntable reaches the handle through them; the CAD
+    carves them for it, as the crocodile's body for the jaw's rod), with the ``ROOM`` of any
+    component but the one it drives by a bearing peg, the two parts of a
+    decomposed motion (paper 5.2), which share the parent's axis by design, and the outputs of
+    one gear train (coaxial by design; the train's own layout keeps its gears apart)."""
     by_comp = {p.drives: p.name for p in design.parts if p.drives is not None}
     train = sorted(p.name for p in design.parts if p.type == "gear_train")
     pairs = {(a, b) for i, a in enumerate(train) for b in train[i + 1:]}  # one gear train
+    for comp, part in by_comp.items():
+        pairs.update(tuple(sorted((part, FEATURE + c.name))) for c in toy.chain(comp))
+    pegs = {p.drives: p.name for p in design.parts
+            if p.drives is not None and p.part.follower in p.part.BEARING_PEGS}
+    for comp in thin_pegged(toy):  # its room is kept by the part driving it by a peg only
+        pairs.update(tuple(sorted((p.name, ROOM + comp))) for p in design.parts
+                     if pegs.get(comp) != p.name)
     for child in toy.options.decompose:
         parent = toy.component(child).parent
         if child in by_comp and parent in by_comp:
@@ -141,8 +199,9 @@ def ignored_pairs(toy: Toy, design: Design) -> frozenset[tuple[str, str]]:
 
 
 def is_static(name: str) -> bool:
-    """A collision body of the box or what holds the axles, not a part."""
-    return name in (BOX, TOP) or name.startswith(SUPPORT)
+    """A collision body of the box, what holds the axles or a feature component, not a
+    part."""
+    return name in (BOX, TOP) or name.startswith((SUPPORT, FEATURE, ROOM))
 
 
 def static_pairs(design: Design, names) -> frozenset[tuple[str, str]]:
@@ -214,6 +273,8 @@ class Evaluator:
         self.full_box_body = self.box_body if stride == 1 else box_body(toy)
         self.top_body = top_body(toy, self.n_search)
         self.full_top_body = self.top_body if stride == 1 else top_body(toy)
+        self.features = feature_bodies(toy, stride)
+        self.full_features = self.features if stride == 1 else feature_bodies(toy)
         self._supports: dict[tuple, Body] = {}
         self.t_target = np.stack([c.motion.t for c in toy.components])
         self.R_target = np.stack([c.motion.R for c in toy.components])
@@ -255,6 +316,8 @@ class Evaluator:
         world = CollisionWorld(ignored=self.ignored)
         world.set(BOX, self.full_box_body)
         world.set(TOP, self.full_top_body)
+        for name, body in self.full_features.items():
+            world.set(name, body)
         for p in e.design.parts:
             world.set(p.name, self.body(e.design, p, stride=1))
         self.place_supports(e.design, world, self.toy.frames)
@@ -308,6 +371,8 @@ class Evaluator:
             world = CollisionWorld(ignored=self.ignored)
             world.set(BOX, self.box_body)
             world.set(TOP, self.top_body)
+            for name, body in self.features.items():
+                world.set(name, body)
         names = {p.name for p in design.parts}
         for name in list(world.bodies):
             if not is_static(name) and name not in names:

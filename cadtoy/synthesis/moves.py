@@ -215,9 +215,10 @@ class Proposals:
     # --- layout ---------------------------------------------------------------------------
     def layout(self, design: Design, extents: dict[str, np.ndarray],
                focus: list[str] | None = None) -> Design | None:
-        """Slide one axis in yz, or one part along its axis (equal odds); ``extents`` gives each
-        part's current (lo, hi) x extent, world, mm; the part is drawn from ``focus`` (the
-        colliding ones, while escaping a collision) when given."""
+        """Slide one axis in yz, or one part along its axis (equal odds; a linkage driving its
+        handle by a bearing peg half the time under the handle, which stays); ``extents`` gives
+        each part's current (lo, hi) x extent, world, mm; the part is drawn from ``focus``
+        (the colliding ones, while escaping a collision) when given."""
         step = LENGTH_STEP * self.diag
         lo, hi = self.toy.box.min, self.toy.box.max
         if self.rng.random() < 0.5:
@@ -237,6 +238,18 @@ class Proposals:
         lo, hi = extents[p.name] + ds
         if not (a.x_lo <= lo and hi <= a.x_hi):
             return None
+        if p.drives is not None and p.part.follower in p.part.BEARING_PEGS and (
+                self.rng.random() < 0.5):
+            # slide the linkage under its handle: the peg to the handle takes up the move
+            # (the rod clears the component it drives for the peg's bearing block)
+            v = p.part.vector()
+            i = p.part.names().index("ox")
+            v[i] -= ds
+            if not self.specs(p.part)[i].lo <= v[i] <= self.specs(p.part)[i].hi:
+                return None
+            part = p.part.with_vector(v)
+            return None if part.violations() else design.with_part(p.replace(part=part,
+                                                                              s=p.s + ds))
         group = {p.name, p.shares} | {q.name for q in design.parts if q.shares == p.name}
         for q in design.parts:
             if q.name in group:  # merged gear systems move together
