@@ -1,0 +1,136 @@
+"""The search sees the feature components: a part may not pass through a component other than
+the one it drives and that one's ancestors, and a linkage driving a thin component by a peg
+keeps room for the peg's bearing block (the CAD then need not carve the component)."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+import yaml
+
+from cadtoy.mechanisms.registry import PARTS
+from cadtoy.spec import load_toy
+from cadtoy.synthesis.design import AxisState, Design, PlacedPart
+from cadtoy.synthesis.evaluate import FEATURE, PEG_ROOM, ROOM, Evaluator, thin_pegged
+from cadtoy.synthesis.moves import Proposals
+from tests.conftest import EXAMPLES
+from tests.synthesis.realizable import AXIS_Y, BOX, FRAMES, part_motion
+
+S, Z = 160.0, 80.0
+
+
+def _pole_toy(folder, ox: float, block: bool = False):
+    """A crank-slider coupler (arm mu = 17 mm across the rod) driving a thin 5 x 40 x 5 pole
+    whose edge holds the handle, ``ox`` mm along x from the rod; with ``block``, a fixed
+    component the peg passes through on its way."""
+    part = PARTS["crank_slider"](follower="coupler", r=8.0, l=50.0, e=6.0, guide=0.0,
+                                 lam=-0.5, mu=17.0, ox=ox).validate()
+    points, _ = part_motion(part, S, Z, 1, FRAMES)
+    rows = [[*map(float, t), 1.0, 0.0, 0.0, 0.0] for t in points - points[0]]
+    p0 = points[0]
+    comps = [{"name": "pole", "parent": "base", "joint": {"type": "free"},
+              "shape": {"box": {"center": [float(p0[0]) + 1.0, float(p0[1]) + 21.0,
+                                           float(p0[2]) + 1.0], "size": [5, 40, 5]}},
+              "motion": {"frames": rows}}]
+    if block:  # on the peg, halfway between the rod and the pole, over the whole stroke
+        mid = (points.min(0) + points.max(0)) / 2
+        comps.append({"name": "block", "parent": "base", "joint": {"type": "fixed"},
+                      "shape": {"box": {"center": [S + ox / 2, float(mid[1]), float(mid[2])],
+                                        "size": [4, 60, 60]}}})
+    spec = {"cadtoy": 1, "name": "pole", "frames": FRAMES,
+            "box": {"min": [0, 0, 0], "size": BOX.tolist()}, "components": comps,
+            "handles": [{"component": "pole", "connection": "translational",
+                         "point": [float(c) for c in p0]}]}
+    path = folder / "pole.yaml"
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    toy = load_toy(path)
+    axis = AxisState("axis-1", AXIS_Y, Z, 0.0, float(BOX[0]), Fraction(1), True)
+    design = Design((axis,), (PlacedPart("crank_slider-1", part, "axis-1", S, drives="pole"),))
+    return toy, design, Evaluator(toy, {a.name: a.position for a in design.axes})
+
+
+def test_thin_components_driven_through_a_translational_handle_need_room():
+    assert thin_pegged(load_toy(EXAMPLES / "new-year" / "toy.yaml")) == {"head-pole",
+                                                                          "tail-pole"}
+    # the trolley (30 x 16 x 20) and the drawers' seats are thick enough to be carved
+    assert not thin_pegged(load_toy(EXAMPLES / "construction-site" / "toy.yaml"))
+    assert not thin_pegged(load_toy(EXAMPLES / "lazy-drawer-2" / "toy.yaml"))
+
+
+def test_the_coupler_arm_is_a_collision_proxy(tmp_path):
+    toy, design, _ = _pole_toy(tmp_path, ox=-40.0)
+    part = design.parts[0].part
+    theta = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    end = part.handle(theta)
+    boxes = [p.aabb() for p in part.proxies(theta) if p.name == "rod"]
+    x_rod = part.proxies(theta)[1].t[0, 0]  # the rod's mid-plane
+    covered = [any((b[j, 0, 1:] <= end[j, 1:]).all() and (end[j, 1:] <= b[j, 1, 1:]).all()
+                   and b[j, 0, 0] <= x_rod <= b[j, 1, 0] for b in boxes)
+               for j in range(len(theta))]
+    assert all(covered)  # the rod's proxies reach the coupler point, 17 mm off its line
+
+
+def _feature_depths(e) -> dict:
+    """``e``'s collisions with feature components and their rooms (this linkage also stands
+    through the top plate, which is not what these tests are about)."""
+    return {k: d for k, d in e.depths.items() if k[1].startswith((FEATURE, ROOM))}
+
+
+def test_a_linkage_far_enough_from_a_thin_pole_keeps_its_room(tmp_path):
+    toy, design, ev = _pole_toy(tmp_path, ox=-40.0)
+    e = ev.evaluate(design)
+    assert e.sim is not None and not e.sim.problems
+    assert FEATURE + "pole" in e.world.bodies and ROOM + "pole" in e.world.bodies
+    assert not _feature_depths(e)
+
+
+def test_a_rod_too_close_to_a_thin_pole_breaks_its_room(tmp_path):
+    # the pole's face 0.5 mm from the rod's proxy: less than PEG_ROOM, but the pole itself is
+    # the driven component, whose own body the part may touch
+    toy, design, ev = _pole_toy(tmp_path, ox=-(2.5 + 0.5 + 4.0))
+    e = ev.evaluate(design)
+    assert set(_feature_depths(e)) == {("crank_slider-1", ROOM + "pole")}, e.depths
+    assert PEG_ROOM > 0.5
+
+
+def test_a_part_through_another_component_collides(tmp_path):
+    toy, design, ev = _pole_toy(tmp_path, ox=-40.0, block=True)
+    e = ev.evaluate(design)
+    assert set(_feature_depths(e)) == {("crank_slider-1", FEATURE + "block")}, e.depths
+
+
+def test_the_decomposed_crocodile_rods_pass_through_their_components_ancestors():
+    from cadtoy.synthesis.evaluate import ignored_pairs
+    from cadtoy.synthesis.initialize import initialize
+
+    init = initialize(load_toy(EXAMPLES / "crocodile-feeding" / "toy.yaml"),
+                      np.random.default_rng(0))
+    pairs = ignored_pairs(init.toy, init.design)
+    jaw = next(p.name for p in init.design.parts if p.drives == "jaw")
+    assert tuple(sorted((jaw, FEATURE + "croc-body"))) in pairs  # the jaw's parent
+    assert tuple(sorted((jaw, FEATURE + "jaw"))) in pairs
+    assert tuple(sorted((jaw, FEATURE + "boy"))) not in pairs
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_sliding_a_linkage_under_its_handle_keeps_the_handle(tmp_path, seed):
+    toy, design, ev = _pole_toy(tmp_path, ox=-40.0)
+    proposals = Proposals(toy, {"pole": "elliptical_yz"}, {}, np.random.default_rng(seed))
+    p = design.parts[0]
+    extents = {p.name: np.array(ev.evaluate(design).world.bodies[p.name].swept[:, 0])}
+    theta = design.axis(p.axis).angles(toy.times)
+    before = p.part.handle(theta) + design.offset(p)
+    slid = 0
+    for _ in range(40):
+        new = proposals.layout(design, extents)
+        if new is None or new.axes != design.axes:
+            continue
+        q = new.part(p.name)
+        if q.part is not p.part:  # the slide under the handle: the peg took it up
+            slid += 1
+            assert q.s != p.s
+            np.testing.assert_allclose(q.part.handle(theta) + new.offset(q), before,
+                                       atol=1e-9)
+    assert slid
