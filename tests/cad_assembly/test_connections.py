@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 DATA = Path(__file__).parent / "data"
 
@@ -42,36 +41,10 @@ def _walls(asm, names, printer) -> dict:
 def _pole_toy(folder: Path):
     """A crank-slider whose coupler point lies behind the crank eye and 40 mm along x from the
     rod, driving a thin (5 x 40 x 5) pole by a translational handle at its foot's edge."""
-    from fractions import Fraction
+    from tests.synthesis.realizable import pole_toy
 
-    from cadtoy.mechanisms.registry import PARTS
-    from cadtoy.spec import load_toy
-    from cadtoy.synthesis.design import AxisState, Design, PlacedPart
-    from cadtoy.synthesis.evaluate import Evaluator
-    from tests.synthesis.realizable import AXIS_Y, BOX, FRAMES, part_motion
-
-    part = PARTS["crank_slider"](follower="coupler", r=8.0, l=50.0, e=6.0, guide=0.0,
-                                 lam=-0.5, mu=17.0, ox=-40.0).validate()
-    s, z = 160.0, 80.0
-    points, motion = part_motion(part, s, z, 1, FRAMES)
-    rows = [[*map(float, t), 1.0, 0.0, 0.0, 0.0] for t in points - points[0]]
-    p0 = points[0]
-    spec = {"cadtoy": 1, "name": "pole", "frames": FRAMES,
-            "box": {"min": [0, 0, 0], "size": BOX.tolist()},
-            "components": [{"name": "pole", "parent": "base", "joint": {"type": "free"},
-                            "shape": {"box": {"center": [float(p0[0]) + 1.0,
-                                                         float(p0[1]) + 21.0,
-                                                         float(p0[2]) + 1.0],
-                                              "size": [5, 40, 5]}},
-                            "motion": {"frames": rows}}],
-            "handles": [{"component": "pole", "connection": "translational",
-                         "point": [float(c) for c in p0]}]}
-    path = folder / "pole.yaml"
-    path.write_text(yaml.safe_dump(spec, sort_keys=False))
-    toy = load_toy(path)
-    main = AxisState("axis-1", AXIS_Y, z, 0.0, float(BOX[0]), Fraction(1), True)
-    d = Design((main,), (PlacedPart("crank_slider-1", part, "axis-1", s, drives="pole"),))
-    evaluation = Evaluator(toy, {a.name: a.position for a in d.axes}).evaluate(d)
+    toy, d, evaluator = pole_toy(folder, ox=-40.0)
+    evaluation = evaluator.evaluate(d)
     assert evaluation.sim is not None, evaluation.problems
     return toy, d, evaluation
 

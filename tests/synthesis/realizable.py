@@ -3,6 +3,7 @@ the synthesis must recover)."""
 
 from __future__ import annotations
 
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,9 @@ import yaml
 
 from cadtoy.mechanisms.registry import PARTS
 from cadtoy.rigid import RigidMotion
+from cadtoy.spec import load_toy
+from cadtoy.synthesis.design import AxisState, Design, PlacedPart
+from cadtoy.synthesis.evaluate import Evaluator
 
 BOX = np.array([240.0, 120.0, 160.0])
 AXIS_Y = BOX[1] / 2
@@ -65,3 +69,36 @@ KNOWN = {  # one known part of each type, its follower and a few shape values
 
 def known_part(part_type: str):
     return PARTS[part_type](**KNOWN[part_type]).validate()
+
+
+POLE_S, POLE_Z = 160.0, 80.0
+
+
+def pole_toy(folder: Path, ox: float = -40.0, block: bool = False):
+    """A crank-slider coupler (arm mu = 17 mm across the rod) driving a thin 5 x 40 x 5 pole
+    whose edge holds the handle, ``ox`` mm along x from the rod; with ``block``, a fixed
+    component the peg passes through on its way. (toy, design, its evaluator)."""
+    part = PARTS["crank_slider"](follower="coupler", r=8.0, l=50.0, e=6.0, guide=0.0,
+                                 lam=-0.5, mu=17.0, ox=ox).validate()
+    points, _ = part_motion(part, POLE_S, POLE_Z, 1, FRAMES)
+    rows = [[*map(float, t), 1.0, 0.0, 0.0, 0.0] for t in points - points[0]]
+    p0 = points[0]
+    comps = [{"name": "pole", "parent": "base", "joint": {"type": "free"},
+              "shape": {"box": {"center": [float(p0[0]) + 1.0, float(p0[1]) + 21.0,
+                                           float(p0[2]) + 1.0], "size": [5, 40, 5]}},
+              "motion": {"frames": rows}}]
+    if block:  # on the peg, halfway between the rod and the pole, over the whole stroke
+        mid = (points.min(0) + points.max(0)) / 2
+        comps.append({"name": "block", "parent": "base", "joint": {"type": "fixed"},
+                      "shape": {"box": {"center": [POLE_S + ox / 2, float(mid[1]), float(mid[2])],
+                                        "size": [4, 60, 60]}}})
+    spec = {"cadtoy": 1, "name": "pole", "frames": FRAMES,
+            "box": {"min": [0, 0, 0], "size": BOX.tolist()}, "components": comps,
+            "handles": [{"component": "pole", "connection": "translational",
+                         "point": [float(c) for c in p0]}]}
+    path = folder / "pole.yaml"
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    toy = load_toy(path)
+    axis = AxisState("axis-1", AXIS_Y, POLE_Z, 0.0, float(BOX[0]), Fraction(1), True)
+    design = Design((axis,), (PlacedPart("crank_slider-1", part, "axis-1", POLE_S, drives="pole"),))
+    return toy, design, Evaluator(toy, {a.name: a.position for a in design.axes})
