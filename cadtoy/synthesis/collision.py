@@ -80,6 +80,12 @@ class Body:
         """(2, 3) AABB over every proxy and frame, world, mm."""
         return np.array([self.bounds[:, :, 0].min((0, 1)), self.bounds[:, :, 1].max((0, 1))])
 
+    @cached_property
+    def _swept_floats(self) -> tuple[float, ...]:
+        """``swept`` as six floats (lo x, y, z, hi x, y, z): the pair test that most pairs
+        fail, without numpy's per-call overhead."""
+        return tuple(self.swept.ravel().tolist())
+
 
 def _aabbs(proxies: list[Proxy]) -> np.ndarray:
     """(P, N, 2, 3) per-frame AABBs of ``proxies`` (N frames each), local frame: in closed form
@@ -115,7 +121,8 @@ def _overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def pair_depth(a: Body, b: Body) -> float:
     """Sum over frames of the deepest proxy penetration between two bodies (0 when apart), mm."""
-    if not _overlap(a.swept, b.swept):
+    (a0, a1, a2, a3, a4, a5), (b0, b1, b2, b3, b4, b5) = a._swept_floats, b._swept_floats
+    if not (a0 < b3 and b0 < a3 and a1 < b4 and b1 < a4 and a2 < b5 and b2 < a5):
         return 0.0
     hits = _overlap(a.bounds[:, None], b.bounds[None])  # (P, Q, N) proxy pairs by frame
     if a.skip or b.skip:
