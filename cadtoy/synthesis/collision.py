@@ -36,13 +36,15 @@ class Body:
     """A part's proxies moved by ``offset`` (3,) from the part's local frame to the world.
     ``local`` (P, N, 2, 3): each proxy's per-frame AABB in the part's frame (computed when not
     given). ``skip``: names of other bodies' proxies this body is not tested against (the top
-    plate lets follower rods and links through)."""
+    plate lets follower rods and links through). ``fixed``: the box, what holds the axles and the
+    feature components, which are not tested against one another."""
 
     proxies: list[Proxy]
     offset: np.ndarray
     local: np.ndarray | None = None
     _objects: dict = field(default_factory=dict)
     skip: frozenset[str] = frozenset()
+    fixed: bool = False
     bounds: np.ndarray = field(init=False)  # (P, N, 2, 3) world AABB per proxy and frame
     _transforms: dict = field(init=False, default_factory=dict)
 
@@ -58,7 +60,7 @@ class Body:
 
     def moved(self, offset: np.ndarray) -> Body:
         """The same part at another ``offset``, sharing the proxies, bounds and fcl objects."""
-        return Body(self.proxies, offset, self.local, self._objects, self.skip)
+        return Body(self.proxies, offset, self.local, self._objects, self.skip, self.fixed)
 
     def object(self, i: int):
         """The fcl object of proxy ``i``, built the first time a proxy's bounds meet another's
@@ -166,11 +168,15 @@ class CollisionWorld:
             del self._depth[key]
 
     def depths(self, also_ignored: frozenset = frozenset()) -> dict[tuple[str, str], float]:
-        """Penetration depth per colliding pair (pairs that do not collide left out)."""
+        """Penetration depth per colliding pair (pairs that do not collide left out; two
+        ``fixed`` bodies are not tested)."""
         skip = self.ignored | also_ignored
         names = sorted(self.bodies)
         for i, a in enumerate(names):
+            fixed = self.bodies[a].fixed
             for b in names[i + 1:]:
+                if fixed and self.bodies[b].fixed:
+                    continue
                 key = (a, b)
                 if key not in skip and key not in self._depth:
                     self._depth[key] = pair_depth(self.bodies[a], self.bodies[b])

@@ -59,7 +59,7 @@ def box_body(toy: Toy, frames: int | None = None) -> Body:
     I = np.broadcast_to(np.eye(3), (n, 3, 3))
     proxies = [Proxy(f"wall-{i}", "box", tuple(b - a), I, np.broadcast_to((a + b) / 2, (n, 3)),
                      static=True) for i, (a, b) in enumerate(slabs)]
-    return Body(proxies, np.zeros(3))
+    return Body(proxies, np.zeros(3), fixed=True)
 
 
 def _outside(toy: Toy) -> float:
@@ -82,7 +82,7 @@ def top_body(toy: Toy, frames: int | None = None) -> Body:
     n = toy.frames if frames is None else frames
     out = _outside(toy)
     slab = _static_box("plate", [lo[0] - out, hi[1] - WALL, lo[2] - out], hi + out, n)
-    return Body([slab], np.zeros(3), skip=THROUGH_TOP)
+    return Body([slab], np.zeros(3), skip=THROUGH_TOP, fixed=True)
 
 
 def axle_diameter(design: Design, axis: str) -> float:
@@ -130,7 +130,7 @@ def support_body(toy: Toy, a: AxisState, ext: tuple[float, float], d: float,
     if x1 > x0:
         out.append(px.cylinder("axle", [(x0 + x1) / 2, a.y, a.z], [1, 0, 0], d / 2, x1 - x0,
                                frames))
-    return Body(out, np.zeros(3))
+    return Body(out, np.zeros(3), fixed=True)
 
 
 def thin_pegged(toy: Toy) -> set[str]:
@@ -160,12 +160,13 @@ def feature_bodies(toy: Toy, stride: int = 1) -> dict[str, Body]:
         V = np.asarray(c.shape.vertices, float)
         hull = V[ConvexHull(V).vertices]
         R, t = c.motion.R[::stride], c.motion.t[::stride]
-        out[FEATURE + c.name] = Body([Proxy(c.name, "convex", (), R, t, hull)], np.zeros(3))
+        out[FEATURE + c.name] = Body([Proxy(c.name, "convex", (), R, t, hull)], np.zeros(3),
+                                     fixed=True)
         if c.name in pegged:
             grown = (hull[:, None] + PEG_ROOM * _DIRECTIONS).reshape(-1, 3)
             grown = grown[ConvexHull(grown).vertices]
             out[ROOM + c.name] = Body([Proxy(c.name, "convex", (), R, t, grown)], np.zeros(3),
-                                      skip=frozenset({"peg"}))
+                                      skip=frozenset({"peg"}), fixed=True)
     return out
 
 
@@ -204,13 +205,12 @@ def is_static(name: str) -> bool:
     return name in (BOX, TOP) or name.startswith((SUPPORT, FEATURE, ROOM))
 
 
-def static_pairs(design: Design, names) -> frozenset[tuple[str, str]]:
-    """Pairs of bodies ``names`` that are not tested: the box, the top plate and the supports
-    among themselves (the CAD drills auxiliary walls for every axle through them), each axis'
-    supports with the parts mounted on it, and a gear train (whose supports stand through
-    the plate) with the top plate."""
-    statics = sorted(n for n in names if is_static(n))
-    pairs = {(a, b) for i, a in enumerate(statics) for b in statics[i + 1:]}
+def static_pairs(design: Design) -> frozenset[tuple[str, str]]:
+    """Pairs of a part and a static body that are not tested: each axis' supports with the
+    parts mounted on it, and a gear train (whose supports stand through the plate) with the
+    top plate. (The static bodies are ``fixed``: the collision world does not test them
+    against one another; the CAD drills auxiliary walls for every axle through them.)"""
+    pairs = set()
     for p in design.parts:
         for axis in (p.axis, p.to_axis):
             if axis is not None:
@@ -322,7 +322,7 @@ class Evaluator:
             world.set(p.name, self.body(e.design, p, stride=1))
         self.place_supports(e.design, world, self.toy.frames)
         depths = world.depths(e.design.merged_pairs | ignored_pairs(self.toy, e.design)
-                              | static_pairs(e.design, world.bodies))
+                              | static_pairs(e.design))
         terms = self.terms(e.design, e.sim, e.motions, depths, world)
         return Evaluation(e.design, e.motions, e.sim, terms, depths, world, e.problems, e.excess)
 
@@ -382,7 +382,7 @@ class Evaluator:
                 world.set(p.name, self.body(design, p, previous))
         self.place_supports(design, world, self.n_search)
         depths = world.depths(design.merged_pairs | ignored_pairs(self.toy, design)
-                              | static_pairs(design, world.bodies))
+                              | static_pairs(design))
         terms = self.terms(design, sim, motions, depths, world)
         return Evaluation(design, motions, sim, terms, depths, world, tuple(problems), excess)
 
