@@ -110,8 +110,10 @@ def report(s: Synthesis, seconds: dict[str, float], cad_checks: dict | None) -> 
     return out
 
 
-def write_outputs(s: Synthesis, out: Path, no_cad: bool, started: float) -> bool:
-    """Write every output into ``out`` atomically; True when the design is feasible."""
+def write_outputs(s: Synthesis, out: Path, no_cad: bool, started: float
+                  ) -> tuple[bool, list[str]]:
+    """Write every output into ``out`` atomically: (the design is feasible, the CAD checks that
+    failed)."""
     best = s.best
     with atomic_folder(out) as tmp:
         write_json(tmp / "mechanism.json", mechanism_file.to_json(
@@ -130,7 +132,7 @@ def write_outputs(s: Synthesis, out: Path, no_cad: bool, started: float) -> bool
         seconds = {"total": time.perf_counter() - started, "synthesis": s.seconds,
                    "cad": cad_seconds}
         write_json(tmp / "report.json", report(s, seconds, checks))
-    return best.feasible
+    return best.feasible, list(checks["checks"]["failures"]) if checks else []
 
 
 def run_synth(toy: Toy, out: Path, seed: int | None, iterations: int | None, no_cad: bool,
@@ -143,9 +145,12 @@ def run_synth(toy: Toy, out: Path, seed: int | None, iterations: int | None, no_
                                                                iterations=iterations))
     previous = mechanism_file.read(start)[0] if start is not None else None
     s = best_of(toy, seed, iterations, jobs, previous)
-    feasible = write_outputs(s, out, no_cad, started)
+    feasible, failed = write_outputs(s, out, no_cad, started)
     for w in s.initial.warnings:
         print(f"warning: {w}", file=sys.stderr)
+    for name in failed:  # as `cadtoy build` says them
+        print(f"warning: CAD check {name} failed (see report.json cad.checks.{name})",
+              file=sys.stderr)
     errors = s.best.sim.errors() if s.best.sim is not None else {}
     worst = max(errors.items(), key=lambda kv: kv[1].rms_error_mm, default=None)
     parts = ", ".join(p.name for p in s.best.design.parts if p.shares is None)

@@ -83,3 +83,20 @@ def test_out_of_reach_handle_ends_with_exit_3_and_a_report(tmp_path):
     assert "Traceback" not in run.stderr and "pad" in run.stderr
     report = json.loads((out / "report.json").read_text())
     assert report["feasible"] is False and any("pad" in w for w in report["warnings"])
+
+
+def test_a_failed_cad_check_is_a_warning(tmp_path, monkeypatch, capsys):
+    import cadtoy.cad
+    from cadtoy.spec import load_toy
+    from cadtoy.synthesis.run import run_synth
+
+    def build_outputs(toy, design, sim, folder):  # a CAD run whose walls check failed
+        return {"checks": {"failures": ["walls"]}}
+
+    monkeypatch.setattr(cadtoy.cad, "build_outputs", build_outputs)
+    rc = run_synth(load_toy(FLAG), tmp_path / "out", None, 60, False, 1)
+    err = capsys.readouterr().err
+    assert rc == 0  # the design is feasible: the failed check is reported, not an error
+    assert "warning: CAD check walls failed (see report.json cad.checks.walls)" in err
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["cad"]["checks"]["failures"] == ["walls"]
