@@ -176,22 +176,12 @@ _DIRECTIONS /= np.linalg.norm(_DIRECTIONS, axis=1, keepdims=True)
 
 
 def ignored_pairs(toy: Toy, design: Design) -> frozenset[tuple[str, str]]:
-    """Pairs whose collisions are ignored: a part with the component it drives and that
-    component's ancestors (its rod or turntable reaches the handle through them; the CAD
-    carves them for it, as the crocodile's body for the jaw's rod), with the ``ROOM`` of any
-    component but the one it drives by a bearing peg, the two parts of a
-    decomposed motion (paper 5.2), which share the parent's axis by design, and the outputs of
-    one gear train (coaxial by design; the train's own layout keeps its gears apart)."""
+    """Part pairs whose collisions are ignored: the two parts of a decomposed motion (paper
+    5.2), which share the parent's axis by design, and the outputs of one gear train (coaxial
+    by design; the train's own layout keeps its gears apart)."""
     by_comp = {p.drives: p.name for p in design.parts if p.drives is not None}
     train = sorted(p.name for p in design.parts if p.type == "gear_train")
     pairs = {(a, b) for i, a in enumerate(train) for b in train[i + 1:]}  # one gear train
-    for comp, part in by_comp.items():
-        pairs.update(tuple(sorted((part, FEATURE + c.name))) for c in toy.chain(comp))
-    pegs = {p.drives: p.name for p in design.parts
-            if p.drives is not None and p.part.follower in p.part.BEARING_PEGS}
-    for comp in thin_pegged(toy):  # its room is kept by the part driving it by a peg only
-        pairs.update(tuple(sorted((p.name, ROOM + comp))) for p in design.parts
-                     if pegs.get(comp) != p.name)
     for child in toy.options.decompose:
         parent = toy.component(child).parent
         if child in by_comp and parent in by_comp:
@@ -280,6 +270,25 @@ class Evaluator:
         self.R_target = np.stack([c.motion.R for c in toy.components])
         self._theta: dict[tuple, np.ndarray] = {}
         self._shares: dict = {}  # by handle, component, part or axis: [(what, value)], `_share`
+        self._lineage = {c.name: tuple(FEATURE + a.name for a in toy.chain(c.name))
+                         for c in toy.components}
+        self._pegged = thin_pegged(toy)
+
+    def feature_pairs(self, design: Design) -> frozenset[tuple[str, str]]:
+        """Part-feature pairs not tested: a part with the component it drives and that
+        component's ancestors (its rod or turntable reaches the handle through them; the CAD
+        carves them for it, as the crocodile's body for the jaw's rod), and with the ``ROOM``
+        of every component but the one it drives by a bearing peg."""
+        pairs = set()
+        for p in design.parts:
+            if p.drives is not None:
+                pairs.update(tuple(sorted((p.name, f))) for f in self._lineage[p.drives])
+        pegs = {p.drives: p.name for p in design.parts
+                if p.drives is not None and p.part.follower in p.part.BEARING_PEGS}
+        for comp in self._pegged:  # its room is kept by the part driving it by a peg only
+            pairs.update(tuple(sorted((p.name, ROOM + comp))) for p in design.parts
+                         if pegs.get(comp) != p.name)
+        return frozenset(pairs)
 
     def theta(self, design: Design, axis: str) -> np.ndarray:
         a = design.axis(axis)
@@ -322,6 +331,7 @@ class Evaluator:
             world.set(p.name, self.body(e.design, p, stride=1))
         self.place_supports(e.design, world, self.toy.frames)
         depths = world.depths(e.design.merged_pairs | ignored_pairs(self.toy, e.design)
+                              | self.feature_pairs(e.design)
                               | static_pairs(e.design))
         terms = self.terms(e.design, e.sim, e.motions, depths, world)
         return Evaluation(e.design, e.motions, e.sim, terms, depths, world, e.problems, e.excess)
@@ -382,6 +392,7 @@ class Evaluator:
                 world.set(p.name, self.body(design, p, previous))
         self.place_supports(design, world, self.n_search)
         depths = world.depths(design.merged_pairs | ignored_pairs(self.toy, design)
+                              | self.feature_pairs(design)
                               | static_pairs(design))
         terms = self.terms(design, sim, motions, depths, world)
         return Evaluation(design, motions, sim, terms, depths, world, tuple(problems), excess)

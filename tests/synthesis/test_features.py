@@ -65,12 +65,13 @@ def test_a_part_through_another_component_collides(tmp_path):
 
 
 def test_the_decomposed_crocodile_rods_pass_through_their_components_ancestors():
-    from cadtoy.synthesis.evaluate import ignored_pairs
+    from cadtoy.synthesis.evaluate import Evaluator
     from cadtoy.synthesis.initialize import initialize
 
     init = initialize(load_toy(EXAMPLES / "crocodile-feeding" / "toy.yaml"),
                       np.random.default_rng(0))
-    pairs = ignored_pairs(init.toy, init.design)
+    pairs = Evaluator(init.toy, {a.name: a.position for a in init.design.axes}).feature_pairs(
+        init.design)
     jaw = next(p.name for p in init.design.parts if p.drives == "jaw")
     assert tuple(sorted((jaw, FEATURE + "croc-body"))) in pairs  # the jaw's parent
     assert tuple(sorted((jaw, FEATURE + "jaw"))) in pairs
