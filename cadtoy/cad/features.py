@@ -10,6 +10,7 @@ from cadtoy.cad import kernel
 from cadtoy.cad.cams import tolerance
 from cadtoy.cad.context import CONNECTOR
 from cadtoy.cad.model import FEATURE_COLOURS, Probe, frame, from_motion, transform
+from cadtoy.mechanisms.proxies import DIRECTIONS_26
 from part_templates import SlottedConnector
 from part_templates.axles import Axle
 
@@ -352,11 +353,6 @@ def _slotted(ctx, pp, out, handle_t, features) -> None:
                                 "centre line or its ends, mm"))
 
 
-_DIRS = np.array([[i, j, k] for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)
-                  if (i, j, k) != (0, 0, 0)], float)
-_DIRS /= np.linalg.norm(_DIRS, axis=1, keepdims=True)
-
-
 def hull_mesh(points: np.ndarray, grow: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """(vertices, outward triangles) of the convex hull of ``points`` (P, 3), grown by about
     ``grow`` mm (the hull of the points pushed along 26 directions)."""
@@ -365,7 +361,7 @@ def hull_mesh(points: np.ndarray, grow: float = 0.0) -> tuple[np.ndarray, np.nda
     pts = np.asarray(points, float)
     pts = pts[ConvexHull(pts).vertices]
     if grow > 0:
-        pts = (pts[:, None, :] + grow * _DIRS[None]).reshape(-1, 3)
+        pts = (pts[:, None, :] + grow * DIRECTIONS_26[None]).reshape(-1, 3)
     hull = ConvexHull(pts)
     keep = np.unique(hull.simplices)
     index = -np.ones(len(pts), int)

@@ -91,6 +91,13 @@ class Proxy:
         return float((t - half).min()), float((t + half).max())
 
 
+# the 26 unit directions to a cube's faces, edges and corners: a convex hull's points pushed
+# out along all of them by g are the hull grown by at least cos 30 deg of g everywhere
+DIRECTIONS_26 = np.array([[i, j, k] for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)
+                          if (i, j, k) != (0, 0, 0)], float)
+DIRECTIONS_26 /= np.linalg.norm(DIRECTIONS_26, axis=1, keepdims=True)
+DIRECTIONS_26.flags.writeable = False
+
 _EYE = np.eye(3)
 _EYE.flags.writeable = False
 _A16 = np.linspace(0, 2 * np.pi, 16, endpoint=False)

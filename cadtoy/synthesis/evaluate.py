@@ -163,16 +163,12 @@ def feature_bodies(toy: Toy, stride: int = 1) -> dict[str, Body]:
         out[FEATURE + c.name] = Body([Proxy(c.name, "convex", (), R, t, hull)], np.zeros(3),
                                      fixed=True)
         if c.name in pegged:
-            grown = (hull[:, None] + PEG_ROOM * _DIRECTIONS).reshape(-1, 3)
+            grown = (hull[:, None] + PEG_ROOM * px.DIRECTIONS_26).reshape(-1, 3)
             grown = grown[ConvexHull(grown).vertices]
             out[ROOM + c.name] = Body([Proxy(c.name, "convex", (), R, t, grown)], np.zeros(3),
                                       skip=frozenset({"peg"}), fixed=True)
     return out
 
-
-_DIRECTIONS = np.array([[i, j, k] for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)
-                        if (i, j, k) != (0, 0, 0)], float)
-_DIRECTIONS /= np.linalg.norm(_DIRECTIONS, axis=1, keepdims=True)
 
 
 def ignored_pairs(toy: Toy, design: Design) -> frozenset[tuple[str, str]]:
