@@ -14,6 +14,7 @@ extension ``ext`` along the guide (line), or a ``coupler`` point P + lam (S - P)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import ClassVar
 
 import numpy as np
@@ -80,7 +81,10 @@ class CrankSlider(Part):
         return pin, slider, u
 
     def _handles(self, p, theta):
-        pin, slider, u = self._linkage(p, theta)
+        return self._output(p, *self._linkage(p, theta))
+
+    def _output(self, p, pin, slider, u):
+        """(B, N, 3) handles from the `_linkage` pin, slider and guide direction."""
         if self.follower == "pin":
             yz = pin
         elif self.follower == "slider":
@@ -104,7 +108,7 @@ class CrankSlider(Part):
     def _margins(self, p):
         return {"rod": (p["l"] - p["r"] - np.abs(p["e"]) - 1.0)[:, 0]}
 
-    @property
+    @cached_property
     def stroke(self) -> tuple[float, float]:
         """(min, max) slider position s along the guide, mm (the guide's travel)."""
         g = np.linspace(0, 2 * np.pi, 360, endpoint=False)
@@ -120,13 +124,15 @@ class CrankSlider(Part):
         theta = np.asarray(theta, float)
         n = len(theta)
         L, pad = LINK, LINK.pad
-        pin, slider, u = (a[0] for a in self._linkage(self.batch(), theta))
+        p = self.batch()
+        linkage = self._linkage(p, theta)
+        end = self._output(p, *linkage)[0]
+        pin, slider, u = (a[0] for a in linkage)
         u = u[0]
 
         def at(yz, x):
             return np.column_stack([np.full(len(yz), x), yz])
 
-        end = self.handle(theta)
         if self.follower == "pin":  # a crank disc whose pin reaches out to the handle's x
             lo = L.web / 2
             hi = lo + max(float(self.ox) - lo, 6.0)

@@ -50,7 +50,7 @@ class Body:
 
     def __post_init__(self):
         if self.local is None:
-            self.local = _aabbs(self.proxies)
+            self.local = proxy_aabbs(self.proxies)
         self.bounds = self.local + self.offset
 
     def __getstate__(self) -> dict:
@@ -89,7 +89,7 @@ class Body:
         return tuple(self.swept.ravel().tolist())
 
 
-def _aabbs(proxies: list[Proxy]) -> np.ndarray:
+def proxy_aabbs(proxies: list[Proxy]) -> np.ndarray:
     """(P, N, 2, 3) per-frame AABBs of ``proxies`` (N frames each), local frame: in closed form
     for boxes and cylinders (the exact bounds of the solid), all of a kind at once; a convex
     hull bounds its vertices."""

@@ -15,7 +15,7 @@ from cadtoy.kinematics import decompose, needs_decomposition, slot_drive
 from cadtoy.mechanisms.base import FAB, Part
 from cadtoy.mechanisms.fitting import BAD, FitResult, candidates_for, fit_part
 from cadtoy.spec.model import Handle, Toy
-from cadtoy.synthesis.collision import Body, pair_depth
+from cadtoy.synthesis.collision import Body, pair_depth, proxy_aabbs
 from cadtoy.synthesis.design import AxisState, Design, PlacedPart
 from cadtoy.synthesis.evaluate import COLLAR_W, WALL, box_body, top_body
 
@@ -24,7 +24,8 @@ TRAIN_FACE = 6.0  # mm face width of a train gear's collision proxy
 CLASH_PENALTY = 0.01  # of the box diagonal, added to the rms of a fit that hits the box
 SETTLE_RMS = 0.005  # of the box diagonal: how much worse a start's fit may get to fit the box
 SETTLE_WEIGHTS = (1.0, 3.0, 10.0)  # penalties per mm² a proxy pokes out of the box (vs error mm²)
-SETTLE_EVALS = 400  # nlopt evaluations of one settle
+SETTLE_EVALS = 400  # nlopt evaluations of one settle, at most
+SETTLE_FTOL = 1e-4  # a settle stops when a step gains less than this of its cost
 REFIT_FRAMES = 25  # at most about this many frames enter a refit (a settle, a proposal's)
 BELT_END = 8.0  # mm from the end of the shared stretch of two axes to the belt's plane: a
 # box wall (3), half the widest pulley (3.9) and 1 mm clearance
@@ -111,12 +112,18 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
             # turntable beside its bevel pair) also tries mounts along the axis
             mounts = [centre + shift * toy.box.size[0] for shift in MOUNT_SHIFTS]
             mounts[0] = float(np.clip(mounts[0], axis.x_lo, axis.x_hi))
+            first = None  # (mount x, fit) of the first feasible fit
             for s in dict.fromkeys(m for m in mounts if axis.x_lo <= m <= axis.x_hi):
                 local = target - np.array([s, axis.y, axis.z])
-                try:
-                    fit = fit_part(part_type, follower, local, theta, toy.box.size, rng)
-                except ValueError:
-                    continue
+                fit = None if first is None else shifted_fit(first[1], first[0] - s, local, theta,
+                                                          toy.box.size)
+                if fit is None:
+                    try:
+                        fit = fit_part(part_type, follower, local, theta, toy.box.size, rng)
+                    except ValueError:
+                        continue
+                    if first is None and fit.feasible:
+                        first = (s, fit)
                 mount = offset + [s, 0, 0]
                 fit, depth = _fitting_twin(fit, local, theta, mount, toy, box, top)
                 clash = depth[0] > 0
@@ -135,6 +142,29 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
     if sum(depth):  # still poking out: refit it into the box where the error allows
         fit = _settled(fit, local, theta, mount, toy, box, top, depth)
     return category, target, s, fit
+
+
+def shifted_fit(fit: FitResult, dx: float, local: np.ndarray, theta: np.ndarray,
+             box_size) -> FitResult | None:
+    """``fit`` for a mount ``dx`` mm further along the axis: the same part with its handle's
+    x offset ``ox`` moved by ``dx`` (every other parameter, so the motion, unchanged), when the
+    part has one, it stays in bounds and feasible, and the handle moves exactly so; None
+    otherwise (fit afresh)."""
+    part = fit.part
+    names = part.names()
+    if "ox" not in names:
+        return None
+    i = names.index("ox")
+    v = part.vector()
+    v[i] += dx
+    spec = part.param_specs(box_size)[i]
+    moved = part.with_vector(v)
+    if not spec.lo <= v[i] <= spec.hi or moved.violations() or not np.allclose(
+            moved.handle(theta) - [dx, 0.0, 0.0], part.handle(theta), rtol=0, atol=1e-9):
+        return None
+    rms = float(np.sqrt(((moved.handle(theta) - local) ** 2).sum(1).mean()))
+    return dataclasses.replace(fit, part=moved, rms_mm=rms, evaluations=0,
+                               stop=f"{fit.stop}, shifted {dx:+.1f} mm")
 
 
 def _fitting_twin(fit: FitResult, local: np.ndarray, theta: np.ndarray, mount: np.ndarray,
@@ -206,21 +236,20 @@ def settle_in_box(part: Part, local: np.ndarray, theta: np.ndarray, mount: np.nd
         if q.violations():
             return BAD
         err = float(((q.handle(th) - goal) ** 2).sum(1).mean())
-        out = 0.0
-        for p in q.proxies(th):
-            aabb = p.aabb() + mount  # (N, 2, 3)
-            low = np.maximum(inner_lo - aabb[:, 0], 0.0)
-            high = np.maximum(aabb[:, 1] - inner_hi, 0.0)
-            if p.name in THROUGH_TOP:  # it passes the top plate's guides and cut-outs
-                high[:, 1] = 0.0
-            out += float((low ** 2).sum() + (high ** 2).sum()) / len(th)
-        return err + weight * out
+        proxies = q.proxies(th)
+        aabb = proxy_aabbs(proxies) + mount  # (P, N, 2, 3)
+        low = np.maximum(inner_lo - aabb[:, :, 0], 0.0)
+        high = np.maximum(aabb[:, :, 1] - inner_hi, 0.0)
+        # what passes the top plate's guides and cut-outs may reach above it
+        high[[p.name in THROUGH_TOP for p in proxies], :, 1] = 0.0
+        return err + weight * float((low * low).sum() + (high * high).sum()) / len(th)
 
     opt = nlopt.opt(nlopt.LN_BOBYQA, len(v0))
     opt.set_lower_bounds(lo)
     opt.set_upper_bounds(hi)
     opt.set_min_objective(cost)
     opt.set_maxeval(evals)
+    opt.set_ftol_rel(SETTLE_FTOL)
     nlopt.srand(0)
     try:
         v = opt.optimize(v0)

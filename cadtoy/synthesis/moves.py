@@ -17,6 +17,8 @@ from cadtoy.synthesis.initialize import REFIT_FRAMES, belt_room, part_target
 ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
 LENGTH_STEP = 1.0 / 20.0  # δ_s for lengths, of the box diagonal
 TYPE_CHANGE_EVALS = 15  # optimiser iterations fitting the new part of a type change
+REUSE_FIT = 1.0  # mm: a type change reuses a fit made for a target this close everywhere
+FITS_KEPT = 8  # fits remembered per part, type and follower
 REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
 LM_TRIES = 4  # dampings tried at once in one Levenberg-Marquardt step
 _POWERS = 4.0 ** np.arange(LM_TRIES)  # the dampings of one step, times lambda
@@ -118,7 +120,7 @@ class Proposals:
     sigma: dict[tuple, np.ndarray] = field(default_factory=dict)
     history: dict[tuple, list[tuple[np.ndarray, float]]] = field(default_factory=dict)
     _cache: dict[tuple, object] = field(default_factory=dict)  # per part type and follower
-    _fresh: dict[tuple, Part | None] = field(default_factory=dict)
+    _fresh: dict[tuple, list] = field(default_factory=dict)  # [(target, fit)] per change
     _targets: dict[tuple, tuple[Part, np.ndarray]] = field(default_factory=dict)  # by place
 
     @property
@@ -293,16 +295,18 @@ class Proposals:
         part_type, follower = options[int(self.rng.integers(len(options)))]
         a = design.axis(p.axis)
         target = self.target(design, p)
-        key = (p.name, part_type, follower, a.turns, np.round(target, 2).tobytes())
-        if key not in self._fresh:  # the same change from the same place fits the same
+        fits = self._fresh.setdefault((p.name, part_type, follower, a.turns), [])
+        part = next((f for t, f in fits if np.abs(t - target).max() <= REUSE_FIT), False)
+        if part is False:  # a change from about the same place fits the same
             try:
                 fit = fit_part(part_type, follower, target, a.angles(self.toy.times),
                                self.toy.box.size, self.rng, starts=1,
                                max_evals=TYPE_CHANGE_EVALS)
             except ValueError:
                 fit = None
-            self._fresh[key] = fit.part if fit is not None and fit.feasible else None
-        part = self._fresh[key]
+            part = fit.part if fit is not None and fit.feasible else None
+            fits.insert(0, (target, part))
+            del fits[FITS_KEPT:]
         if part is None:
             return None
         taken = {q.name for q in design.parts}

@@ -9,6 +9,8 @@ import pytest
 
 from cadtoy.analysis import analyze_toy
 from cadtoy.mechanisms.belt_pulley import DIAMETERS
+from cadtoy.mechanisms.ellipse_cam import EllipseCam
+from cadtoy.mechanisms.fitting import FitResult
 from cadtoy.mechanisms.quick_return import QuickReturn
 from cadtoy.spec import load_toy
 from cadtoy.synthesis.design import Design
@@ -22,6 +24,7 @@ from cadtoy.synthesis.initialize import (
     place_belts,
     reparent,
     restack,
+    shifted_fit,
 )
 from cadtoy.synthesis.moves import rebelt
 
@@ -44,6 +47,23 @@ def test_quick_return_twin_makes_the_same_motion():
     assert np.allclose(twin.handle(theta), q.handle(theta), atol=1e-6)
     assert twin.d + twin.r < q.d + q.r  # the turned one is re-settled smaller
     assert QuickReturn(follower="lever_tip").twins(box) == []
+
+
+def test_a_fit_is_carried_to_another_mount_by_its_x_offset():
+    q = QuickReturn(follower="slider_z", r=34.2, d=68.4, pivot=np.pi, phase=0.3, guide=26.0,
+                    ext=104.5, lat=2.0)
+    theta = np.linspace(0, 2 * np.pi, 50, endpoint=False)
+    box = (300.0, 120.0, 180.0)
+    local = q.handle(theta) + [0.0, 0.5, 0.0]  # a target the part misses by 0.5 mm
+    fit = FitResult(q, 0.5, 100, "ftol", ())
+    moved = shifted_fit(fit, -20.0, local + [-20.0, 0.0, 0.0], theta, box)
+    assert moved.part.ox == q.ox - 20.0 and moved.evaluations == 0
+    np.testing.assert_allclose(moved.part.handle(theta), q.handle(theta) - [20.0, 0, 0],
+                               atol=1e-12)
+    assert moved.rms_mm == pytest.approx(0.5)
+    assert shifted_fit(fit, 200.0, local, theta, box) is None  # ox beyond its bounds
+    rocker = EllipseCam(follower="rocker_z")  # no x offset: fitted afresh
+    assert shifted_fit(FitResult(rocker, 0.0, 1, "", ()), 5.0, local, theta, box) is None
 
 
 def test_every_driven_axis_meets_its_parent(site):

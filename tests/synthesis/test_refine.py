@@ -129,3 +129,22 @@ def test_the_motion_cost_by_shares_is_eq_5(start):
                              np.stack([sim.motions[c.name].R for c in comps]), ev.R_target)
     assert ev.motion_cost(sim) == pytest.approx(whole, rel=1e-12, abs=1e-12)
     assert ev.motion_cost(sim) == ev.motion_cost(sim)  # the kept shares
+
+
+def test_a_type_change_reuses_a_fit_made_for_about_the_same_target(start, monkeypatch):
+    init, _ = start
+    fits = []
+    fit_part = moves.fit_part
+    monkeypatch.setattr(moves, "fit_part", lambda *a, **k: fits.append(a[:2]) or fit_part(*a, **k))
+    proposals = Proposals(init.toy, init.categories, {}, np.random.default_rng(1))
+    target = proposals.target
+
+    def change(shift):
+        proposals.rng = np.random.default_rng(1)  # the same part and type each time
+        monkeypatch.setattr(proposals, "target", lambda d, p: target(d, p) + [0, shift, 0])
+        return proposals.type_change(init.design)[1].part
+
+    first = change(0.0)
+    assert len(fits) == 1
+    assert change(0.0) is first and change(0.9 * moves.REUSE_FIT) is first and len(fits) == 1
+    assert change(2.5 * moves.REUSE_FIT) is not first and len(fits) == 2
