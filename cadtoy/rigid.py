@@ -7,9 +7,16 @@ A point p at frame 0 is at ``R[j] @ p + t[j]`` at frame j. Rows in files are
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+
+
+@lru_cache(maxsize=64)
+def identities(n: int) -> np.ndarray:
+    """(n, 3, 3) identity rotations, read-only (one array per n: the IK's inner loop)."""
+    return np.broadcast_to(np.eye(3), (n, 3, 3))
 
 
 @dataclass(frozen=True, eq=False)

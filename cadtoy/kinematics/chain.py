@@ -14,7 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from cadtoy.rigid import RigidMotion
+from cadtoy.rigid import RigidMotion, identities
 from cadtoy.spec.model import Handle, Joint, Toy
 
 
@@ -153,7 +153,7 @@ def joint_motion(joint: Joint, values: np.ndarray) -> RigidMotion:
     IK's inner loop). ``values`` (F,) rad or mm."""
     a = joint.axis
     if joint.type == "slider":
-        return RigidMotion(np.broadcast_to(np.eye(3), (len(values), 3, 3)), np.outer(values, a))
+        return RigidMotion(identities(len(values)), values[:, None] * a)
     eye, K, KK = _rodrigues(tuple(np.asarray(a, float).tolist()))
     s, c = np.sin(values)[:, None, None], np.cos(values)[:, None, None]
     R = eye + s * K + (1 - c) * KK

@@ -172,7 +172,7 @@ def _closed_form(chain, pairs, start, tol, problems) -> np.ndarray:
     goal = np.concatenate([p.goal for p in pairs], axis=1)  # (N, P, 3)
     a = joint.axis
     if joint.type == "slider":
-        return (np.einsum("npi,i,p->n", goal - local, a, w) / w.sum())[:, None]
+        return (((goal - local) @ a) @ w / w.sum())[:, None]
     q = local - joint.origin
     v = goal - joint.origin
     q_perp = q - np.outer(q @ a, a)
