@@ -17,6 +17,7 @@ from cadtoy.synthesis.initialize import REFIT_FRAMES, belt_room, part_target
 ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
 LENGTH_STEP = 1.0 / 20.0  # δ_s for lengths, of the box diagonal
 TYPE_CHANGE_EVALS = 15  # optimiser iterations fitting the new part of a type change
+FLIP_ODDS = 0.25  # of the slides under a handle: to the mirror place across it
 REUSE_FIT = 1.0  # mm: a type change reuses a fit made for a target this close everywhere
 FITS_KEPT = 8  # fits remembered per part, type and follower
 REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
@@ -218,7 +219,8 @@ class Proposals:
     def layout(self, design: Design, extents: dict[str, np.ndarray],
                focus: list[str] | None = None) -> Design | None:
         """Slide one axis in yz, or one part along its axis (equal odds; a linkage driving its
-        handle by a bearing peg half the time under the handle, which stays); ``extents`` gives
+        handle by a bearing peg half the time under the handle, which stays, a quarter of
+        those to the mirror place across the handle); ``extents`` gives
         each part's current (lo, hi) x extent, world, mm; the part is drawn from ``focus``
         (the colliding ones, while escaping a collision) when given."""
         step = LENGTH_STEP * self.diag
@@ -237,13 +239,17 @@ class Proposals:
         p = pool[int(self.rng.integers(len(pool)))]
         a = design.axis(p.axis)
         ds = float(self.rng.normal(0.0, step))
+        under = p.drives is not None and p.part.follower in p.part.BEARING_PEGS and (
+            self.rng.random() < 0.5)
+        if under and self.rng.random() < FLIP_ODDS:  # to the other side of the handle
+            ds = 2.0 * p.part.ox
         lo, hi = extents[p.name] + ds
-        if not (a.x_lo <= lo and hi <= a.x_hi):
+        if (ds < 0 and lo < a.x_lo) or (ds > 0 and hi > a.x_hi):  # not further off the axis
             return None
-        if p.drives is not None and p.part.follower in p.part.BEARING_PEGS and (
-                self.rng.random() < 0.5):
+        if under:
             # slide the linkage under its handle: the peg to the handle takes up the move
-            # (the rod clears the component it drives for the peg's bearing block)
+            # (the rod clears the component it drives for the peg's bearing block); a flip
+            # hops over the component's room, which small slides cannot cross
             v = p.part.vector()
             i = p.part.names().index("ox")
             v[i] -= ds

@@ -86,15 +86,31 @@ def test_sliding_a_linkage_under_its_handle_keeps_the_handle(tmp_path, seed):
     extents = {p.name: np.array(ev.evaluate(design).world.bodies[p.name].swept[:, 0])}
     theta = design.axis(p.axis).angles(toy.times)
     before = p.part.handle(theta) + design.offset(p)
-    slid = 0
-    for _ in range(40):
+    slid = flipped = 0
+    for _ in range(100):
         new = proposals.layout(design, extents)
         if new is None or new.axes != design.axes:
             continue
         q = new.part(p.name)
         if q.part is not p.part:  # the slide under the handle: the peg took it up
             slid += 1
+            flipped += q.part.ox == -p.part.ox  # to the mirror place across the handle
             assert q.s != p.s
             np.testing.assert_allclose(q.part.handle(theta) + new.offset(q), before,
                                        atol=1e-9)
-    assert slid
+    assert slid > flipped > 0
+
+
+def test_a_part_past_an_end_of_its_axis_slides_only_back_toward_it(tmp_path):
+    toy, design, ev = _pole_toy(tmp_path, ox=-40.0)
+    p = design.parts[0]
+    a = design.axis(p.axis)
+    for extent, back in (((a.x_hi - 10.0, a.x_hi + 20.0), -1), ((a.x_lo - 20.0, a.x_lo + 10.0), 1)):
+        proposals = Proposals(toy, {"pole": "elliptical_yz"}, {}, np.random.default_rng(0))
+        moved = 0
+        for _ in range(60):
+            new = proposals.layout(design, {p.name: np.array(extent)})
+            if new is not None and new.axes == design.axes:
+                moved += 1
+                assert np.sign(new.part(p.name).s - p.s) == back
+        assert moved
