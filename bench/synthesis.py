@@ -5,6 +5,7 @@ seconds and failed CAD checks of each result, and the convergence plot of the pa
 
 from __future__ import annotations
 
+import gc
 import os
 import tempfile
 import time
@@ -49,10 +50,16 @@ def run() -> list[dict]:
             continue
         toy = load_toy(spec)
         runs = []  # (wall s, cpu s) per repeat; the same seed gives the same design each time
+        # the CAD of the toys before leaves ~400 000 objects in this process, which the garbage
+        # collector would walk again and again (lazy-drawer-2 7% slower): a `cadtoy synth`
+        # searches before it builds any CAD, so they are frozen out of the collector's way
+        gc.collect()
+        gc.freeze()
         for _ in range(REPEATS):
             start, cpu = time.perf_counter(), time.process_time()
             s = synthesize(toy, toy.options.seed, ITERATIONS, progress=False)
             runs.append((time.perf_counter() - start, time.process_time() - cpu))
+        gc.unfreeze()
         seconds, cpu = (float(np.median(x)) for x in zip(*runs, strict=True))
         spread = max(r[0] for r in runs) - min(r[0] for r in runs)
         errors = s.best.sim.errors() if s.best.sim is not None else {}
