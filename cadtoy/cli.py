@@ -7,8 +7,10 @@ reported one line per problem on standard error, without a traceback.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import os
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -45,6 +47,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
+        _import_holding_interrupts("trimesh")
         return _COMMANDS[args.command](args)
     except SpecError as exc:
         for line in exc.problems:
@@ -62,6 +65,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"cadtoy: internal error: {type(exc).__name__}: {exc} "
               "(set CADTOY_DEBUG=1 for a traceback)", file=sys.stderr)
         return 1
+
+
+def _import_holding_interrupts(name: str) -> None:
+    """Import ``name`` with SIGINT noted, not raised, until it is done: trimesh's optional
+    imports catch BaseException, so a Ctrl-C (or a supervisor's SIGINT) arriving during them
+    was swallowed and the run went on (CI: a 1 000 000-iteration run that never stopped); noted,
+    it is raised as soon as the import ends."""
+    if name in sys.modules or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        importlib.import_module(name)  # (ignored or handled otherwise: nothing to keep)
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda *_: caught.append(True))
+    try:
+        importlib.import_module(name)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
 
 
 def _load(path: str):
