@@ -70,8 +70,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _import_holding_interrupts(name: str) -> None:
     """Import ``name`` with SIGINT noted, not raised, until it is done: trimesh's optional
     imports catch BaseException, so a Ctrl-C (or a supervisor's SIGINT) arriving during them
-    was swallowed and the run went on (CI: a 1 000 000-iteration run that never stopped); noted,
-    it is raised as soon as the import ends."""
+    was swallowed and the run went on; noted, it is raised as soon as the import ends."""
     if name in sys.modules or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
         importlib.import_module(name)  # (ignored or handled otherwise: nothing to keep)
         return

@@ -115,8 +115,8 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
             first = None  # (mount x, fit) of the first feasible fit
             for s in dict.fromkeys(m for m in mounts if axis.x_lo <= m <= axis.x_hi):
                 local = target - np.array([s, axis.y, axis.z])
-                fit = None if first is None else shifted_fit(first[1], first[0] - s, local, theta,
-                                                          toy.box.size)
+                fit = None if first is None else shifted_fit(first[1], first[0] - s, local,
+                                                             theta, toy.box.size)
                 if fit is None:
                     try:
                         fit = fit_part(part_type, follower, local, theta, toy.box.size, rng)
@@ -145,7 +145,7 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
 
 
 def shifted_fit(fit: FitResult, dx: float, local: np.ndarray, theta: np.ndarray,
-             box_size) -> FitResult | None:
+                box_size) -> FitResult | None:
     """``fit`` for a mount ``dx`` mm further along the axis: the same part with its handle's
     x offset ``ox`` moved by ``dx`` (every other parameter, so the motion, unchanged), when the
     part has one, it stays in bounds and feasible, and the handle moves exactly so; None
@@ -158,11 +158,14 @@ def shifted_fit(fit: FitResult, dx: float, local: np.ndarray, theta: np.ndarray,
     v = part.vector()
     v[i] += dx
     spec = part.param_specs(box_size)[i]
-    moved = part.with_vector(v)
-    if not spec.lo <= v[i] <= spec.hi or moved.violations() or not np.allclose(
-            moved.handle(theta) - [dx, 0.0, 0.0], part.handle(theta), rtol=0, atol=1e-9):
+    if not spec.lo <= v[i] <= spec.hi:
         return None
-    rms = float(np.sqrt(((moved.handle(theta) - local) ** 2).sum(1).mean()))
+    moved = part.with_vector(v)
+    handle = moved.handle(theta)
+    if moved.violations() or not np.allclose(handle - [dx, 0.0, 0.0], part.handle(theta),
+                                             rtol=0, atol=1e-9):
+        return None
+    rms = float(np.sqrt(((handle - local) ** 2).sum(1).mean()))
     return dataclasses.replace(fit, part=moved, rms_mm=rms, evaluations=0,
                                stop=f"{fit.stop}, shifted {dx:+.1f} mm")
 
