@@ -17,9 +17,13 @@ from cadtoy.synthesis.initialize import REFIT_FRAMES, belt_room, part_target
 ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
 LENGTH_STEP = 1.0 / 20.0  # δ_s for lengths, of the box diagonal
 TYPE_CHANGE_EVALS = 15  # optimiser iterations fitting the new part of a type change
+NEAR = 0.01  # of the box diagonal: the layout cost's δ (Eq. 6)
+NEAR_GAP = 0.25  # of δ: parts this close to a neighbour (exp(δ / gap) > e⁴ in Eq. 6) get ...
+NEAR_ODDS = 0.5  # ... this share of the part slides, by steps of δ
 FLIP_ODDS = 0.25  # of the slides under a handle: to the mirror place across it
 REUSE_FIT = 1.0  # mm: a type change reuses a fit made for a target this close everywhere
 FITS_KEPT = 8  # fits remembered per part, type and follower
+REFIT_GAIN = 0.05  # a refit ends after a step that lowers the error by less than this share
 REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
 LM_TRIES = 4  # dampings tried at once in one Levenberg-Marquardt step
 _POWERS = 4.0 ** np.arange(LM_TRIES)  # the dampings of one step, times lambda
@@ -80,7 +84,10 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
         if not better.any():
             break
         k = int(better.argmax())
+        gain = 1.0 - float(R[k] @ R[k]) / err
         v, r, lam = W[k], R[k], lams[k] / 3
+        if gain < REFIT_GAIN:
+            break
         if last:
             J = jacobian(H if k == 0 else handles(W[k] + bump))
     return part.with_vector(v)
@@ -222,7 +229,8 @@ class Proposals:
         handle by a bearing peg half the time under the handle, which stays, a quarter of
         those to the mirror place across the handle); ``extents`` gives
         each part's current (lo, hi) x extent, world, mm; the part is drawn from ``focus``
-        (the colliding ones, while escaping a collision) when given."""
+        (the colliding ones, while escaping a collision) when given, else ``NEAR_ODDS`` of the
+        time from the parts crowding a neighbour (`_crowded`), if any, by small steps."""
         step = LENGTH_STEP * self.diag
         lo, hi = self.toy.box.min, self.toy.box.max
         if self.rng.random() < 0.5:
@@ -235,7 +243,14 @@ class Proposals:
             moved = rebelt(design.with_axis(dataclasses.replace(a, y=float(y), z=float(z))),
                            a.name, belt_room(self.toy.box))
             return None if moved is None else self.follow(design, moved, a.name)
-        pool = [q for q in design.parts if q.name in focus] if focus else list(design.parts)
+        delta = NEAR * self.diag
+        crowded = [] if focus else self._crowded(design, extents, NEAR_GAP * delta)
+        if focus:
+            pool = [q for q in design.parts if q.name in focus]
+        elif crowded and self.rng.random() < NEAR_ODDS:
+            pool, step = crowded, delta  # a gap this narrow takes small steps to widen
+        else:
+            pool = list(design.parts)
         p = pool[int(self.rng.integers(len(pool)))]
         a = design.axis(p.axis)
         ds = float(self.rng.normal(0.0, step))
@@ -263,6 +278,25 @@ class Proposals:
             if q.name in group:  # merged gear systems move together
                 design = design.with_part(q.replace(s=q.s + ds))
         return design
+
+    @staticmethod
+    def _crowded(design: Design, extents: dict[str, np.ndarray], near: float
+                 ) -> list[PlacedPart]:
+        """The parts with another part on one of their axes ending within ``near`` mm along
+        x (either way; merged gear systems, at one x, aside)."""
+        out = []
+        for p in design.parts:
+            axes = {p.axis, p.to_axis} - {None}
+            lo, hi = extents[p.name]
+            for q in design.parts:
+                if q is p or not axes & {q.axis, q.to_axis} or p.name == q.shares or (
+                        q.name == p.shares):
+                    continue
+                q_lo, q_hi = extents[q.name]
+                if min(abs(q_lo - hi), abs(lo - q_hi)) < near:
+                    out.append(p)
+                    break
+        return out
 
     def follow(self, old: Design, new: Design, axis: str) -> Design:
         """After ``axis`` moved (``old`` -> ``new``), refit every part on it that drives a

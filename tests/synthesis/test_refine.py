@@ -21,7 +21,8 @@ def start():
 
 
 def reference_refine(part, fixed, target, theta, lo, hi, steps=moves.REFIT_STEPS):
-    """The refit spelt out: every trial gets its own forward-difference Jacobian."""
+    """The refit spelt out: every trial gets its own forward-difference Jacobian; a step that
+    gains less than REFIT_GAIN of the error is the last."""
     v = part.vector()
     free = np.array([i for i in range(len(v)) if i != fixed])
     n = len(free)
@@ -49,6 +50,8 @@ def reference_refine(part, fixed, target, theta, lo, hi, steps=moves.REFIT_STEPS
                 v, r, J, lam = w, r_new, J_new, mu / 3
                 break
         else:
+            break
+        if r @ r > (1 - moves.REFIT_GAIN) * err:
             break
     return part.with_vector(v)
 
@@ -92,6 +95,17 @@ def test_the_refit_holds_its_parameter_and_never_worsens_the_fit(start):
         assert new.vector()[i] == part.vector()[i]
         assert np.all(new.vector() >= lo) and np.all(new.vector() <= hi)
         assert error(new, target, theta) <= error(part, target, theta)
+
+
+def test_a_refit_ends_after_a_step_that_gains_little(start, monkeypatch):
+    init, proposals = start
+    steps = {}
+    for gain in (0.0, 1.0):  # 1.0: every step gains less than all of the error
+        monkeypatch.setattr(moves, "REFIT_GAIN", gain)
+        steps[gain] = [refine(*case).vector() for case in cases(init, proposals)]
+    one = [refine(*case, steps=1).vector() for case in cases(init, proposals)]
+    np.testing.assert_array_equal(np.concatenate(steps[1.0]), np.concatenate(one))
+    assert any((a != b).any() for a, b in zip(steps[0.0], one, strict=True))
 
 
 def test_a_part_on_its_own_motion_is_left_where_it_is(start):
