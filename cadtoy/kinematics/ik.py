@@ -26,8 +26,9 @@ target it could reach bent), the reference takes over, warm-started from the fra
 reference stops at the first frame that misses its target: the chain is infeasible there.
 
 Nothing is clamped: a residual above ``tol`` (default 1e-3 of the box diagonal, about 0.2 mm in a
-200 mm box, below the 0.3 mm print clearance) or a joint value outside its limits makes the
-chain infeasible, reported with the first offending frame and the component.
+200 mm box, below the 0.3 mm print clearance) or a joint value beyond its limits by as much
+(``limit_slack``) makes the chain infeasible, reported with the first offending frame and the
+component.
 """
 
 from __future__ import annotations
@@ -140,11 +141,20 @@ def solve_chain(
         if joint.limits is None:
             continue
         lo, hi = joint.limits
-        bad = np.flatnonzero((q[:, i] < lo - 1e-9) | (q[:, i] > hi + 1e-9))
+        slack = limit_slack(joint.type, tol, chain.scale)
+        bad = np.flatnonzero((q[:, i] < lo - slack) | (q[:, i] > hi + slack))
         if bad.size:
             v = float(q[bad[0], i])
             problems.append(Infeasibility(int(bad[0]), name, "limit", v, lo if v < lo else hi))
     return IKResult(q, residuals, tuple(problems), iterations, method)
+
+
+def limit_slack(joint_type: str, tol: float, scale: float) -> float:
+    """How far a joint may pass its limit before the chain counts as infeasible: the handle
+    tolerance ``tol`` (mm) for a slider, the angle turning a lever of the box diagonal
+    ``scale`` (mm) by it for a hinge (rad). A target touching its limit is then followed by
+    mechanisms that reproduce it only to within the tolerance."""
+    return tol if joint_type == "slider" else tol / scale
 
 
 def _pairs(chain: FeatureChain, i: int, motion: HandleMotion) -> _Pairs:

@@ -132,6 +132,19 @@ def test_limit_violation_is_reported_with_frame_and_joint_and_not_clamped():
     assert np.abs(sim.joint_values["fore"] - T2).max() < 1e-8  # the values are not clamped
 
 
+def test_a_joint_passing_its_limit_by_less_than_the_tolerance_is_feasible():
+    from cadtoy.kinematics.ik import limit_slack
+
+    top = float(np.abs(T2).max())  # a target that touches its limit, matched to within rounding
+    toy = arm_toy()
+    chain = feature_chains(toy).chain_of("fore")
+    slack = limit_slack("hinge", 1e-3 * toy.box.diagonal, chain.scale)
+    assert slack == pytest.approx(1e-3)  # rad: 1e-3 of the diagonal at the diagonal's reach
+    for over, feasible in ((0.5 * slack, True), (2.0 * slack, False)):
+        limited = arm_toy(limits=(None, (-top, top - over)))
+        assert simulate(limited, {"fore": HandleMotion(PATH)}).feasible == feasible
+
+
 def test_one_hinge_lever_limits_closed_form():
     o = np.array([50.0, 100, 100])
     theta = 0.6 * np.sin(cycle(N))
