@@ -170,7 +170,7 @@ class Context:
         unit hinge axis toward the component's nearer side; ``far``, mm from the handle point
         to that side's face along it; ``depth``, mm the component reaches below the handle
         over the cycle along the path of an arm from the rod (``back`` (3,) from the handle,
-        horizontal) to the handle and on to a ``post`` (width) beside the component, and
+        horizontal) straight to a ``post`` (width) beside the component, and
         ``post`` (the post's centre along the axis). None when the handle is not slotted or
         its hinge axis is vertical."""
         if pp.drives is None:
@@ -201,7 +201,9 @@ class Context:
         if slot is not None:  # the connector on that side reaches below the component too
             pts = np.concatenate([pts, _connector_points(slot, a, far, self.printer)])
         motion = self.sim.motions[pp.drives]
-        corners = [np.asarray(back, float), np.zeros(3), a * (centre + post / 2)]
+        # the arm runs straight from the rod to the post (cams.py builds one bar), not by way
+        # of the handle: a connector beside the handle can hang over that line
+        corners = [np.asarray(back, float), a * (centre + post / 2)]
         reach = post / 2 + self.printer.clearance + 1.0
         depth = 0.0
         for j in range(self.n):

@@ -115,3 +115,28 @@ def test_waving_flag_arm_is_driven_from_beside_it_not_carved(tmp_path, data, par
     for a, b in [(f"{part}-follower", "arm"), (f"{part}-follower", f"{part}-connector"),
                  (f"{part}-slot-pin", "arm"), (f"{part}-follower", "top-plate")]:
         assert _clash(asm, meshes, frames, a, b) < 0.05, (a, b)
+
+
+@pytest.mark.slow
+def test_an_arm_from_an_offset_rod_to_its_post_passes_under_the_connector(tmp_path):
+    """The crocodile's jaw cam (its spec seed's design on 2026-12-13): the handle sits 24.6 mm
+    along x and 6.2 mm along z from the follower's rod, so the arm running straight from the
+    rod to the post beside the jaw passes under the slotted connector, 6-12 mm from the handle
+    (it went 0.9 mm into it, 4.9 mm³, when its drop was measured along a path by way of the
+    handle instead)."""
+    import json
+
+    from cadtoy.cad import rebuild
+    from cadtoy.cad.build import build_assembly
+
+    data = json.loads((DATA / "crocodile-offset-arm.mechanism.json").read_text())
+    data["spec_path"] = str(Path(__file__).resolve().parents[2] / "examples"
+                            / "crocodile-feeding" / "toy.yaml")
+    mech = tmp_path / "mechanism.json"
+    mech.write_text(json.dumps(data))
+    toy, d, evaluation = rebuild.load(mech)
+    asm, ctx, meshes, failed = build_assembly(toy, d, evaluation.sim)
+    assert not failed
+    part = "snail_cam-1"
+    assert part in ctx.slotted and np.hypot(d.part(part).part.ox, d.part(part).part.oz) > 20
+    assert _clash(asm, meshes, range(toy.frames), f"{part}-follower", f"{part}-connector") < 0.05
