@@ -82,13 +82,13 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
             R[0] = H[0] - goal
         else:
             R = handles(W) - goal
-        better = (R * R).sum(1) < err
+        E = (R * R).sum(1)
+        better = E < err
         if not better.any():
             break
         k = int(better.argmax())
-        gain = 1.0 - float(R[k] @ R[k]) / err
         v, r, lam = W[k], R[k], lams[k] / 3
-        if gain < REFIT_GAIN:
+        if E[k] > (1.0 - REFIT_GAIN) * err:  # the step gained under REFIT_GAIN
             break
         if last:
             J = jacobian(H if k == 0 else handles(W[k] + bump))
@@ -246,10 +246,10 @@ class Proposals:
                            a.name, belt_room(self.toy.box))
             return None if moved is None else self.follow(design, moved, a.name)
         delta = NEAR * self.diag
-        crowded = [] if focus else self._crowded(design, extents, NEAR_GAP * delta)
         if focus:
             pool = [q for q in design.parts if q.name in focus]
-        elif crowded and self.rng.random() < NEAR_ODDS:
+        elif (crowded := self._crowded(design, extents, NEAR_GAP * delta)) and (
+                self.rng.random() < NEAR_ODDS):
             pool, step = crowded, delta  # a gap this narrow takes small steps to widen
         else:
             pool = list(design.parts)
