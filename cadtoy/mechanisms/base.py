@@ -174,7 +174,11 @@ class Part:
         return tuple(cont) + tuple(s for s in specs if s.kind in ("int", "choice"))
 
     def vector(self) -> np.ndarray:
-        """(P,) float continuous parameters in ``names()`` order."""
+        """(P,) float continuous parameters in ``names()`` order (a copy the caller may change)."""
+        return self._vector.copy()
+
+    @cached_property
+    def _vector(self) -> np.ndarray:
         return np.array([getattr(self, n) for n in self.names()], float)
 
     def with_vector(self, v) -> Self:
@@ -191,6 +195,7 @@ class Part:
         for f in _field_names(type(self)):
             state[f] = self.__dict__[f]
         state.update(zip(names, v.tolist(), strict=True))
+        state["_vector"] = v.copy()  # the same floats
         return new
 
     def batch(self, V: np.ndarray | None = None) -> dict[str, np.ndarray]:

@@ -83,7 +83,12 @@ class Body:
         return np.array([self.bounds[:, :, 0].min((0, 1)), self.bounds[:, :, 1].max((0, 1))])
 
     @cached_property
-    def _swept_floats(self) -> tuple[float, ...]:
+    def proxy_swept(self) -> np.ndarray:
+        """(P, 2, 3) each proxy's AABB over every frame, world, mm."""
+        return np.stack([self.bounds[:, :, 0].min(1), self.bounds[:, :, 1].max(1)], axis=1)
+
+    @cached_property
+    def swept_floats(self) -> tuple[float, ...]:
         """``swept`` as six floats (lo x, y, z, hi x, y, z): the pair test that most pairs
         fail, without numpy's per-call overhead."""
         return tuple(self.swept.ravel().tolist())
@@ -93,15 +98,17 @@ def proxy_aabbs(proxies: list[Proxy]) -> np.ndarray:
     """(P, N, 2, 3) per-frame AABBs of ``proxies`` (N frames each), local frame: in closed form
     for boxes and cylinders (the exact bounds of the solid), all of a kind at once; a convex
     hull bounds its vertices."""
-    out = np.empty((len(proxies), len(proxies[0].t), 2, 3))
+    n = len(proxies[0].t)
+    out = np.empty((len(proxies), n, 2, 3))
     for kind in ("box", "cylinder"):
         idx = [i for i, p in enumerate(proxies) if p.kind == kind]
         if not idx:
             continue
         R = np.stack([proxies[i].R for i in idx])  # (K, N, 3, 3)
         dims = np.array([proxies[i].dims for i in idx])
-        if kind == "box":
-            half = (np.abs(R) @ (dims[:, None, :, None] / 2))[..., 0]
+        if kind == "box":  # one (3N, 3) @ (3,) product per box: numpy's cost is per product
+            k = len(idx)
+            half = (np.abs(R).reshape(k, 3 * n, 3) @ (dims[:, :, None] / 2)).reshape(k, n, 3)
         else:
             axis = R[..., 2]
             radius, length = dims[:, None, None, 0], dims[:, None, None, 1]
@@ -123,17 +130,19 @@ def _overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def pair_depth(a: Body, b: Body) -> float:
     """Sum over frames of the deepest proxy penetration between two bodies (0 when apart), mm."""
-    (a0, a1, a2, a3, a4, a5), (b0, b1, b2, b3, b4, b5) = a._swept_floats, b._swept_floats
+    (a0, a1, a2, a3, a4, a5), (b0, b1, b2, b3, b4, b5) = a.swept_floats, b.swept_floats
     if not (a0 < b3 and b0 < a3 and a1 < b4 and b1 < a4 and a2 < b5 and b2 < a5):
         return 0.0
-    hits = _overlap(a.bounds[:, None], b.bounds[None])  # (P, Q, N) proxy pairs by frame
+    near = _overlap(a.proxy_swept[:, None], b.proxy_swept[None])  # (P, Q) proxies that may meet
     if a.skip or b.skip:
         keep_a = np.array([p.name not in b.skip for p in a.proxies])
         keep_b = np.array([p.name not in a.skip for p in b.proxies])
-        hits &= keep_a[:, None, None] & keep_b[None, :, None]
+        near &= keep_a[:, None] & keep_b[None, :]
     total = 0.0
-    for i, k in zip(*np.nonzero(hits.any(2)), strict=True):
-        frames = np.flatnonzero(hits[i, k])
+    for i, k in zip(*np.nonzero(near), strict=True):
+        frames = np.flatnonzero(_overlap(a.bounds[i], b.bounds[k]))  # the frames they may meet
+        if not len(frames):
+            continue
         oa, ob = a.object(i), b.object(k)
         deepest = np.zeros(len(frames))
         for n, j in enumerate(frames):

@@ -8,6 +8,7 @@ cap the annealer compares colliding states by their summed depth (see anneal.py)
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -67,23 +68,31 @@ def component_motion_cost(t_sim: np.ndarray, t_target: np.ndarray, R_sim: np.nda
     return float(np.sum(d * d)) + float(np.sum(half * half))
 
 
-def sigmoid(d: np.ndarray) -> np.ndarray:
-    return 1.0 / (1.0 + np.exp(np.clip(8.0 * d, -60, 60)))
+def sigmoid(d: float) -> float:
+    return 1.0 / (1.0 + math.exp(min(max(8.0 * d, -60.0), 60.0)))
 
 
-def axis_layout_cost(centers: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                     walls: tuple[float, float], delta: float) -> float:
+def axis_layout_cost(centers, lo, hi, walls: tuple[float, float], delta: float) -> float:
     """The second and third terms of Eq. 6 for one driving axis. ``centers``, ``lo``, ``hi``
-    (m,) are the x of the parts' AABB centres and sides; ``walls`` the axis ends, mm."""
+    (m,) are the x of the parts' AABB centres and sides; ``walls`` the axis ends, mm. In
+    Python floats (a handful of parts: numpy's per-call cost would dominate), summed in the
+    order ``np.sum`` takes."""
     if len(centers) == 0:
         return 0.0
-    order = np.argsort(centers)
-    l = np.concatenate([[walls[0]], centers[order], [walls[1]]])
-    spread = float(np.sum((l[2:] + l[:-2] - 2.0 * l[1:-1]) ** 2))
-    gaps = lo[order][1:] - hi[order][:-1]
-    g = np.maximum(np.abs(gaps), 1e-3 * delta)
-    near = float(np.sum(sigmoid(g / delta) * np.exp(np.minimum(delta / g, 600.0))))
+    order = sorted(range(len(centers)), key=lambda i: centers[i])  # stable, as np.argsort
+    l = [float(walls[0]), *(float(centers[i]) for i in order), float(walls[1])]
+    bends = [l[i + 2] + l[i] - 2.0 * l[i + 1] for i in range(len(order))]
+    spread = _sum([b * b for b in bends])
+    floor = 1e-3 * delta
+    g = [max(abs(float(lo[j]) - float(hi[i])), floor)  # the gaps between neighbours
+         for i, j in zip(order[:-1], order[1:], strict=True)]
+    near = _sum([sigmoid(x / delta) * math.exp(min(delta / x, 600.0)) for x in g])
     return W_LAYOUT[1] * spread + W_LAYOUT[2] * near
+
+
+def _sum(values: list[float]) -> float:
+    """``float(np.sum(values))``: numpy adds up to 8 values in order, more pairwise."""
+    return sum(values) if len(values) <= 8 else float(np.sum(values))
 
 
 def layout_cost(axis_shift: np.ndarray, per_axis: float, handle_shift: np.ndarray) -> float:

@@ -476,9 +476,9 @@ class Evaluator:
 
     def axis_layout(self, bodies: tuple[Body, ...], a: AxisState) -> float:
         """`cost.axis_layout_cost` of the parts' ``bodies`` on axis ``a``."""
-        ext = np.array([b.swept[:, 0] for b in bodies])
-        return cost.axis_layout_cost(ext.mean(1), ext[:, 0], ext[:, 1], (a.x_lo, a.x_hi),
-                                     self.delta)
+        lo, hi = [b.swept_floats[0] for b in bodies], [b.swept_floats[3] for b in bodies]
+        return cost.axis_layout_cost([(x + y) / 2 for x, y in zip(lo, hi, strict=True)], lo, hi,
+                                     (a.x_lo, a.x_hi), self.delta)
 
     def _share(self, key, of, measure):
         """``measure()`` of ``of`` (a motion object, or a tuple of bodies), remembered for the

@@ -4,6 +4,7 @@ Gaussians), layout (an axis in yz, a part along its axis) and topology (type cha
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -27,6 +28,7 @@ REFIT_GAIN = 0.05  # a refit ends after a step that lowers the error by less tha
 REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
 LM_TRIES = 4  # dampings tried at once in one Levenberg-Marquardt step
 _POWERS = 4.0 ** np.arange(LM_TRIES)  # the dampings of one step, times lambda
+_TRIALS = np.ones((LM_TRIES, 1, 1))  # A times this: one copy of A per trial
 
 
 def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np.ndarray,
@@ -47,51 +49,52 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
     n = len(free)
     if n == 0:
         return part
-    h = 1e-6 * np.maximum(1.0, np.abs(v[free]))
+    x = v[free]  # the free values of v
+    h = 1e-6 * np.maximum(1.0, np.abs(x))[:, None]
     bump = np.zeros((n + 1, len(v)))
-    bump[np.arange(1, n + 1), free] = h
+    bump[np.arange(1, n + 1), free] = h[:, 0]
     goal = target.ravel()
     lo, hi = lo[free], hi[free]
+    diagonal = slice(None, None, n + 1)
+    batch = np.empty((n + LM_TRIES, len(v)))  # trial 0 with its bumps, then the other trials
 
     def handles(V: np.ndarray) -> np.ndarray:
         """(K, 3N) handle points at parameter vectors ``V`` (K, len(v))."""
         return part._handles(part.batch(V), theta).reshape(len(V), -1)
 
-    def jacobian(H: np.ndarray) -> np.ndarray:
-        """(3N, n) forward differences from ``H`` (n + 1, 3N): a vector, then its bumps."""
-        return ((H[1:n + 1] - H[:1]) / h[:, None]).T
-
     H = handles(v + bump)
-    r, J = H[0] - goal, jacobian(H)
+    r, JT = H[0] - goal, (H[1:n + 1] - H[:1]) / h  # JT (n, 3N): forward differences
     lam = 1e-3
     for last in range(steps)[::-1]:
-        if not (np.isfinite(J).all() and np.isfinite(r).all()):
+        A, err = JT @ JT.T, float(r @ r)
+        if not math.isfinite(err + float(A.trace())):  # a NaN or inf in J or r
             break
-        A, g, err = J.T @ J, J.T @ r, r @ r
         lams = lam * _POWERS
-        M = np.empty((LM_TRIES, n, n))  # A + lambda (diag(A) + 1e-9 I), per trial
-        M[:] = A
-        M.reshape(LM_TRIES, n * n)[:, ::n + 1] += lams[:, None] * (A.ravel()[::n + 1] + 1e-9)
-        step = np.linalg.solve(M, -g[:, None])[..., 0]
+        M = A * _TRIALS  # A + lambda (diag(A) + 1e-9 I), per trial
+        M.reshape(LM_TRIES, n * n)[:, diagonal] += lams[:, None] * (A.ravel()[diagonal] + 1e-9)
+        X = np.minimum(np.maximum(x + np.linalg.solve(M, -(JT @ r)[:, None])[..., 0], lo), hi)
         W = np.empty((LM_TRIES, len(v)))
         W[:] = v
-        W[:, free] = np.minimum(np.maximum(v[free] + step, lo), hi)  # np.clip, less overhead
-        if last:  # trial 0 with its bumps, then the other trials; no step follows the last
-            H = handles(np.concatenate([W[0] + bump, W[1:]]))
+        W[:, free] = X
+        if last:  # no step follows the last: it needs no Jacobian
+            np.add(W[0], bump, out=batch[:n + 1])
+            batch[n + 1:] = W[1:]
+            H = handles(batch)
             R = H[n:] - goal
             R[0] = H[0] - goal
         else:
             R = handles(W) - goal
-        E = (R * R).sum(1)
-        better = E < err
-        if not better.any():
+        E = (R * R).sum(1).tolist()
+        k = next((j for j, e in enumerate(E) if e < err), None)
+        if k is None:
             break
-        k = int(better.argmax())
-        v, r, lam = W[k], R[k], lams[k] / 3
+        v, x, r, lam = W[k], X[k], R[k], float(lams[k]) / 3
         if E[k] > (1.0 - REFIT_GAIN) * err:  # the step gained under REFIT_GAIN
             break
         if last:
-            J = jacobian(H if k == 0 else handles(W[k] + bump))
+            if k:
+                H = handles(W[k] + bump)
+            JT = (H[1:n + 1] - H[:1]) / h
     return part.with_vector(v)
 
 
