@@ -104,17 +104,20 @@ def proxy_aabbs(proxies: list[Proxy]) -> np.ndarray:
         idx = [i for i, p in enumerate(proxies) if p.kind == kind]
         if not idx:
             continue
-        R = np.stack([proxies[i].R for i in idx])  # (K, N, 3, 3)
+        k = len(idx)
+        R = np.array([proxies[i].R for i in idx])  # (K, N, 3, 3)
         dims = np.array([proxies[i].dims for i in idx])
         if kind == "box":  # one (3N, 3) @ (3,) product per box: numpy's cost is per product
-            k = len(idx)
             half = (np.abs(R).reshape(k, 3 * n, 3) @ (dims[:, :, None] / 2)).reshape(k, n, 3)
         else:
             axis = R[..., 2]
-            radius, length = dims[:, None, None, 0], dims[:, None, None, 1]
-            half = np.abs(axis) * length / 2 + radius * np.sqrt(np.clip(1 - axis**2, 0, None))
-        t = np.stack([proxies[i].t for i in idx])
-        out[idx, :, 0], out[idx, :, 1] = t - half, t + half
+            half = (np.abs(axis) * (dims[:, None, None, 1] / 2)
+                    + dims[:, None, None, 0] * np.sqrt(np.maximum(1 - axis * axis, 0.0)))
+        t = np.array([proxies[i].t for i in idx])
+        block = np.empty((k, n, 2, 3))
+        np.subtract(t, half, out=block[:, :, 0])
+        np.add(t, half, out=block[:, :, 1])
+        out[idx] = block
     for i, p in enumerate(proxies):
         if p.kind == "convex":  # matmul, much faster than einsum here
             R, t = (p.R[:1], p.t[:1]) if p.static else (p.R, p.t)
@@ -125,7 +128,7 @@ def proxy_aabbs(proxies: list[Proxy]) -> np.ndarray:
 
 def _overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """AABBs (..., 2, 3) -> (...) bool overlap."""
-    return np.all((a[..., 0, :] < b[..., 1, :]) & (b[..., 0, :] < a[..., 1, :]), axis=-1)
+    return ((a[..., 0, :] < b[..., 1, :]) & (b[..., 0, :] < a[..., 1, :])).all(-1)
 
 
 def pair_depth(a: Body, b: Body) -> float:

@@ -414,13 +414,13 @@ class Evaluator:
         extent and axle; an axis without parts has none (the CAD builds no axle)."""
         for a in design.axes:
             name = SUPPORT + a.name
-            on = [world.bodies[p.name].swept[:, 0] for p in design.on_axis(a.name)]
+            on = [world.bodies[p.name].swept_floats for p in design.on_axis(a.name)]
             if not on:
                 if name in world.bodies:
                     world.remove(name)
                 continue
             ext = (np.floor(2 * min(e[0] for e in on)) / 2,
-                   np.ceil(2 * max(e[1] for e in on)) / 2)
+                   np.ceil(2 * max(e[3] for e in on)) / 2)
             key = (a, ext, axle_diameter(design, a.name), frames)
             body = self._supports.get(key)
             if body is None:
