@@ -5,6 +5,7 @@ functions: h(psi) = max(h1(psi), h2(psi + delta)) (see ``ellipse_cam.support``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -12,15 +13,15 @@ import numpy as np
 
 from cadtoy.mechanisms.base import FAB, ParamSpec, wrap
 from cadtoy.mechanisms.ellipse_cam import (
+    GRID_COS,
+    GRID_SIN,
     axle_distance,
     fit_support,
     max_radius,
     support,
     support_cs,
 )
-from cadtoy.mechanisms.followers import GRID, Cam
-
-GRID_COS, GRID_SIN = np.cos(GRID), np.sin(GRID)
+from cadtoy.mechanisms.followers import GRID, Cam, unit_circle
 
 MIN_RISE = 1.0  # mm each lobe must stand above the other ellipse
 MIN_ARC = 60.0  # degrees of the turn each lobe must carry the follower
@@ -66,11 +67,19 @@ class DoubleCam(Cam):
                 ParamSpec("delta", -2 * np.pi, 2 * np.pi, "angle"), *self._follower_specs(box)]
 
     def _lobes(self, p, psi):
-        return (support(p["a1"], p["b1"], p["e1"], psi),
-                support(p["a2"], p["b2"], p["e2"], psi + p["delta"]))
+        """(2 B, N) supports of ellipse 1 (rows :B) and 2 (rows B:) at cam angles ``psi``
+        (B or 1, N), both lobes in one pass."""
+        B = len(p["a1"])
+        ang = np.empty((2 * B, psi.shape[-1]))
+        ang[:B] = psi
+        np.add(psi, p["delta"], out=ang[B:])
+        cat = np.concatenate
+        return support_cs(cat((p["a1"], p["a2"])), cat((p["b1"], p["b2"])),
+                          cat((p["e1"], p["e2"])), np.cos(ang), np.sin(ang))
 
     def _lift(self, p, psi):
-        return np.maximum(*self._lobes(p, psi))
+        h, B = self._lobes(p, psi), len(p["a1"])
+        return np.maximum(h[:B], h[B:])
 
     def _r_max(self, p):
         return np.maximum(max_radius(p["a1"], p["b1"], p["e1"]),
@@ -79,28 +88,32 @@ class DoubleCam(Cam):
     def _margins(self, p):
         h1 = support_cs(p["a1"], p["b1"], p["e1"], GRID_COS, GRID_SIN)
         h2 = support(p["a2"], p["b2"], p["e2"], GRID + p["delta"])
+        lead = h1 - h2
         out = {
             "hub1": axle_distance(p["a1"], p["b1"], p["e1"])[:, 0] - FAB.hub,
             "hub2": axle_distance(p["a2"], p["b2"], p["e2"])[:, 0] - FAB.hub,
-            "rise1": (h1 - h2).max(1) - MIN_RISE,
-            "rise2": (h2 - h1).max(1) - MIN_RISE,
-            "arc1": (h1 >= h2).mean(1) * 360 - MIN_ARC,
-            "arc2": (h2 > h1).mean(1) * 360 - MIN_ARC,
+            "rise1": lead.max(1) - MIN_RISE,
+            "rise2": -lead.min(1) - MIN_RISE,
+            "arc1": (h1 >= h2).sum(1) / len(GRID) * 360 - MIN_ARC,
+            "arc2": (h2 > h1).sum(1) / len(GRID) * 360 - MIN_ARC,
         }
         out.update(self._follower_margins(p))
         return out
 
     def ellipses(self, m: int = 48) -> tuple[np.ndarray, np.ndarray]:
         """The two ellipses, (m, 2) each, cam frame (y, z), mm; the cam is their union."""
-        s = np.linspace(0, 2 * np.pi, m, endpoint=False)
-        one = np.column_stack([self.e1 + self.a1 * np.cos(s), self.b1 * np.sin(s)])
-        two = np.column_stack([self.e2 + self.a2 * np.cos(s), self.b2 * np.sin(s)])
-        c, sn = np.cos(self.delta), np.sin(self.delta)
-        return one, two @ np.array([[c, sn], [-sn, c]])
+        pts = self.outline(m)
+        return pts[:m], pts[m:]
 
     def outline(self, m: int = 48) -> np.ndarray:
         """(2 m, 2) both ellipses' points (the cam is their union; their hull bounds it)."""
-        return np.vstack(self.ellipses(m))
+        c, s = unit_circle(m)
+        pts, two = np.empty((2 * m, 2)), np.empty((m, 2))
+        pts[:m, 0], pts[:m, 1] = self.e1 + self.a1 * c, self.b1 * s
+        two[:, 0], two[:, 1] = self.e2 + self.a2 * c, self.b2 * s
+        cd, sd = math.cos(self.delta), math.sin(self.delta)
+        np.matmul(two, np.array([[cd, sd], [-sd, cd]]), out=pts[m:])
+        return pts
 
     def _fit_lift(self, theta, values, mode):
         """The larger lobe covers >= 180° of the turn, so some window of consecutive frames

@@ -19,7 +19,9 @@ from typing import ClassVar
 import numpy as np
 
 from cadtoy.mechanisms.base import FAB, ParamSpec
-from cadtoy.mechanisms.followers import GRID, TRANSLATING_PRESSURE, Cam
+from cadtoy.mechanisms.followers import GRID, TRANSLATING_PRESSURE, Cam, unit_circle
+
+GRID_COS, GRID_SIN = np.cos(GRID), np.sin(GRID)
 
 
 def support(a, b, e, psi):
@@ -28,13 +30,24 @@ def support(a, b, e, psi):
 
 
 def support_cs(a, b, e, c, s):
-    """``support`` from the direction's cosine ``c`` and sine ``s``."""
-    return e * c + np.sqrt((a * c) ** 2 + (b * s) ** 2)
+    """``support`` from the direction's cosine ``c`` and sine ``s`` (arrays)."""
+    h = a * c
+    h *= h
+    t = b * s
+    t *= t
+    h += t
+    np.sqrt(h, out=h)
+    h += e * c
+    return h
 
 
 def radius(a, b, e, psi):
     """Distance from the axis to the ellipse along the ray at angle psi from its ``a`` axis."""
-    c, s = np.cos(psi), np.sin(psi)
+    return radius_cs(a, b, e, np.cos(psi), np.sin(psi))
+
+
+def radius_cs(a, b, e, c, s):
+    """``radius`` from the ray's cosine ``c`` and sine ``s``."""
     A = (c / a) ** 2 + (s / b) ** 2
     B = e * c / a**2
     C = (e / a) ** 2 - 1.0
@@ -43,15 +56,17 @@ def radius(a, b, e, psi):
 
 def axle_distance(a, b, e):
     """Distance from the axis (``e`` from the centre along ``a``) to the ellipse, mm."""
-    d2 = np.where(a > b, a * a - b * b, 1.0)
-    inner = (a > b) & (a * e < d2)
-    return np.where(inner, b * np.sqrt(np.clip(1 - e * e / d2, 0, None)), a - np.abs(e))
+    wide = a > b
+    d2 = np.where(wide, a * a - b * b, 1.0)
+    inner = wide & (a * e < d2)
+    return np.where(inner, b * np.sqrt(np.maximum(1 - e * e / d2, 0.0)), a - np.abs(e))
 
 
 def max_radius(a, b, e):
     """Largest distance from the axis to the ellipse, mm."""
-    d2 = np.where(b > a, b * b - a * a, 1.0)
-    inner = (b > a) & (a * e < d2)
+    tall = b > a
+    d2 = np.where(tall, b * b - a * a, 1.0)
+    inner = tall & (a * e < d2)
     return np.where(inner, b * np.sqrt(1 + e * e / d2), a + np.abs(e))
 
 
@@ -236,26 +251,27 @@ class EllipseCam(Cam):
 
     def _pressure(self, p):
         """(B, G) roller pressure angle (degrees) on the margin grid."""
-        psi = GRID
-        t = radius(p["a"], p["b"], p["e"], psi)
-        ty, tz = t * np.cos(psi), t * np.sin(psi)
+        c, s = GRID_COS, GRID_SIN
+        t = radius_cs(p["a"], p["b"], p["e"], c, s)
+        ty, tz = t * c, t * s
         ny, nz = (ty - p["e"]) / p["a"] ** 2, tz / p["b"] ** 2
-        cosang = (ny * np.cos(psi) + nz * np.sin(psi)) / np.hypot(ny, nz)
+        cosang = (ny * c + nz * s) / np.hypot(ny, nz)
         return np.degrees(np.arccos(np.clip(cosang, -1, 1)))
 
     def outline(self, m: int = 48) -> np.ndarray:
-        s = np.linspace(0, 2 * np.pi, m, endpoint=False)
-        pts = np.column_stack([self.e + self.a * np.cos(s), self.b * np.sin(s)])
+        c, s = unit_circle(m)
+        pts = np.empty((m, 2))
+        pts[:, 0], pts[:, 1] = self.e + self.a * c, self.b * s
         if self.follower == "translating_roller":
-            n = np.column_stack([self.b * np.cos(s), self.a * np.sin(s)])
+            n = np.column_stack([self.b * c, self.a * s])
             pts -= self.roller * n / np.linalg.norm(n, axis=1, keepdims=True)
         return pts
 
     @property
     def pitch_curve(self) -> np.ndarray:
         """(48, 2) the roller centre's path (the ellipse itself), cam frame (y, z), mm."""
-        s = np.linspace(0, 2 * np.pi, 48, endpoint=False)
-        return np.column_stack([self.e + self.a * np.cos(s), self.b * np.sin(s)])
+        c, s = unit_circle(48)
+        return np.column_stack([self.e + self.a * c, self.b * s])
 
     def _fit_lift(self, theta, values, mode):
         if self.follower == "translating_roller":

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from functools import cached_property
+from functools import cache, cached_property
 from typing import ClassVar
 
 import numpy as np
@@ -52,6 +52,15 @@ def _columns(x, y, z, shape) -> np.ndarray:
     out = np.empty((*shape, 3))
     out[..., 0], out[..., 1], out[..., 2] = x, y, z
     return out
+
+
+@cache
+def unit_circle(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """(cos s, sin s), (m,) each, read-only, at s = 2π k / m for k = 0 .. m - 1."""
+    s = np.linspace(0, 2 * np.pi, m, endpoint=False)
+    c, sn = np.cos(s), np.sin(s)
+    c.flags.writeable = sn.flags.writeable = False
+    return c, sn
 
 
 def lever_elevation(dy, w, ball):
@@ -152,7 +161,7 @@ class Cam(Part):
         return pts
 
     # --- kinematics -----------------------------------------------------------------------
-    @property
+    @cached_property
     def spin_ratio(self) -> Fraction:
         """Helical: rod turns per axis turn, exact (sign: about +y)."""
         z1, z2 = self.spin_teeth
@@ -306,10 +315,11 @@ class Cam(Part):
 
     @cached_property
     def _face_halfwidth(self) -> float:
-        prof = self.profile
-        c, s = _GRID_COS, _GRID_SIN
-        i = (c[:, None] * prof[:, 0] - s[:, None] * prof[:, 1]).argmax(1)
-        return float(np.abs(s * prof[i, 0] + c * prof[i, 1]).max())
+        y, z = self.profile.T.copy()
+        height = _GRID_COS[:, None] * y
+        height -= _GRID_SIN[:, None] * z
+        i = height.argmax(1)
+        return float(np.abs(_GRID_SIN * y[i] + _GRID_COS * z[i]).max())
 
     @property
     def foot_radius(self) -> float:
@@ -326,8 +336,8 @@ class Cam(Part):
         f = self.follower
         if f in ("translating_flat", "translating_roller", "helical"):
             lift = self._lift(p, psi[None])[0]
-            foot = np.column_stack([np.zeros(n), lift, np.zeros(n)])
-            top = foot + [0.0, self.rod, 0.0]
+            y = lift + self.rod
+            foot, top = _columns(0.0, lift, 0.0, (n,)), _columns(0.0, y, 0.0, (n,))
             if f == "translating_roller":
                 out.append(px.moving_cylinder("roller", foot, [1, 0, 0], self.roller, FAB.plate))
                 # the fork: cheeks beside the roller from below its pin (the largest pin's
@@ -335,20 +345,22 @@ class Cam(Part):
                 lo, hi = -1.8 - FORK_CHEEK, self.roller + FORK_GAP + FORK_CHEEK
                 size = (FAB.plate + 2 * (FORK_GAP + FORK_CHEEK), hi - lo, FAB.bar)
                 out.append(px.Proxy("fork", "box", size, px.rot_x(np.zeros(n)),
-                                    foot + [0.0, (lo + hi) / 2, 0.0]))
+                                    _columns(0.0, lift + (lo + hi) / 2, 0.0, (n,))))
             else:  # the round foot
-                out.append(px.moving_cylinder("face", foot + [0, 1.5, 0], [0, 1, 0],
-                                              self.foot_radius, 3.0))
-            out.append(px.segment_box("rod", foot, top, [1, 0, 0], FAB.bar, FAB.bar))
-            end = self.handle(theta)
-            if np.abs(end - top).max() > FAB.bar:
-                out.append(px.segment_box("link", top, end, [0, 1, 0], FAB.bar, FAB.bar,
-                                          pad=FAB.bar / 2))  # the arm, as the CAD pads it
+                out.append(px.moving_cylinder("face", _columns(0.0, lift + 1.5, 0.0, (n,)),
+                                              [0, 1, 0], self.foot_radius, 3.0))
+            bars = [("rod", foot, top, [1, 0, 0], FAB.bar, FAB.bar, 0.0)]
+            # the handle: the rod's top moved out by (ox, oz), or on the helical's spin radius
+            end = (self._handles(p, theta)[0] if f == "helical"
+                   else _columns(self.ox, y, self.oz, (n,)))
+            if np.abs(end - top).max() > FAB.bar:  # the arm, as the CAD pads it
+                bars.append(("link", top, end, [0, 1, 0], FAB.bar, FAB.bar, FAB.bar / 2))
+            out.extend(px.segment_boxes(bars))
             if f == "helical":
                 out.extend(self._spin_proxies(n))
             return out
         a = self._rocker_angle(p, psi[None])[0]
-        end = self.handle(theta)
+        end = self._handles(p, theta)[0]
         if f == "rocker_z":
             piv = np.tile([self.pivot_x, self.pivot_y, 0.0], (n, 1))
             reach = abs(self.pivot_x) / np.abs(np.cos(a)).min() + FAB.bar

@@ -20,27 +20,35 @@ from typing import ClassVar
 import numpy as np
 
 from cadtoy.mechanisms.base import FAB, ParamSpec
-from cadtoy.mechanisms.followers import TRANSLATING_PRESSURE, Cam
+from cadtoy.mechanisms.followers import TRANSLATING_PRESSURE, Cam, unit_circle
 
 LOBE = np.linspace(0.0, 2 * np.pi, 240, endpoint=False)  # one lobe, where margins are checked
+LOBE_COS, LOBE_SIN = np.cos(LOBE), np.sin(LOBE)
 K_RANGE = (0.5, 0.95)  # sharpness k: the spec bounds
 K_GRID = np.linspace(*K_RANGE, 10)
 
 
 def sawtooth(k, x):
     """G(x) in [0, 1]."""
-    return (np.arcsin(k) - np.arctan2(k * np.sin(x), 1 - k * np.cos(x))) / (2 * np.arcsin(k))
+    asin = np.arcsin(k)
+    return (asin - np.arctan2(k * np.sin(x), 1 - k * np.cos(x))) / (2 * asin)
 
 
 def sawtooth_derivs(k, x):
     """G(x) and its first two derivatives in x."""
-    c, s = np.cos(x), np.sin(x)
-    D = 1 - 2 * k * c + k * k
-    norm = 2 * np.arcsin(k)
-    w = np.arctan2(k * s, 1 - k * c)
-    w1 = (k * c - k * k) / D
-    w2 = -k * (1 - k * k) * s / (D * D)
-    return (np.arcsin(k) - w) / norm, -w1 / norm, -w2 / norm
+    return sawtooth_derivs_cs(k, np.cos(x), np.sin(x))
+
+
+def sawtooth_derivs_cs(k, c, s):
+    """``sawtooth_derivs`` from cos x and sin x."""
+    kc, kk = k * c, k * k
+    D = 1 - 2 * kc + kk
+    asin = np.arcsin(k)
+    norm = 2 * asin
+    w = np.arctan2(k * s, 1 - kc)
+    w1 = (kc - kk) / D
+    w2 = -k * (1 - kk) * s / (D * D)
+    return (asin - w) / norm, -w1 / norm, -w2 / norm
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -93,10 +101,11 @@ class SnailCam(Cam):
         k = p["k"]
         if len(k) > 1 and (k == k[0]).all():  # one profile shape (settling r0, roller)
             k = k[:1]
-        G, G1, G2 = sawtooth_derivs(k, LOBE)
+        G, G1, G2 = sawtooth_derivs_cs(k, LOBE_COS, LOBE_SIN)
         r = p["r0"] + p["h"] * G
         r1, r2 = p["h"] * n * G1, p["h"] * n * n * G2
-        rho = (r * r + r1 * r1) ** 1.5 / np.abs(r * r + 2 * r1 * r1 - r * r2)
+        rr, qq = r * r, r1 * r1
+        rho = (rr + qq) ** 1.5 / np.abs(rr + 2 * qq - r * r2)
         rise = np.degrees(np.arctan2(np.maximum(r1, 0), r))
         roller = p["roller"][:, 0]
         out = {
@@ -115,11 +124,13 @@ class SnailCam(Cam):
         return np.column_stack([r * np.cos(a), r * np.sin(a)])
 
     def outline(self, m: int | None = None) -> np.ndarray:
-        a = np.linspace(0, 2 * np.pi, m or 64 * self.lobes, endpoint=False)
+        m = m or 64 * self.lobes
+        a = np.linspace(0, 2 * np.pi, m, endpoint=False)
         G, G1, _ = sawtooth_derivs(self.k, -self.lobes * a)
         r, dr = self.r0 + self.h * G, -self.h * self.lobes * G1
-        er = np.column_stack([np.cos(a), np.sin(a)])
-        et = np.column_stack([-np.sin(a), np.cos(a)])
+        c, s = unit_circle(m)
+        er, et = np.empty((m, 2)), np.empty((m, 2))
+        er[:, 0], er[:, 1], et[:, 0], et[:, 1] = c, s, -s, c
         normal = r[:, None] * er - dr[:, None] * et
         normal /= np.linalg.norm(normal, axis=1, keepdims=True)
         return r[:, None] * er - self.roller * normal
