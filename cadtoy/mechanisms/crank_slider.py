@@ -129,10 +129,6 @@ class CrankSlider(Part):
         end = self._output(p, *linkage)[0]
         pin, slider, u = (a[0] for a in linkage)
         u = u[0]
-
-        def at(yz, x):
-            return np.column_stack([np.full(len(yz), x), yz])
-
         if self.follower == "pin":  # a crank disc whose pin reaches out to the handle's x
             lo = L.web / 2
             hi = lo + max(float(self.ox) - lo, 6.0)
@@ -142,34 +138,38 @@ class CrankSlider(Part):
                     px.moving_cylinder("pin", peg, [1, 0, 0], L.pin / 2 + pad,
                                        hi - lo + 2 * pad)]
         x_rod = L.x_rod
-        # a coupler point beyond an eye carries the rod on to it (the CAD's rod extension)
-        a, b = (min(self.lam, 0.0), max(self.lam, 1.0)) if self.follower == "coupler" else (0, 1)
-        out = [crankshaft(self.r, n),
-               px.segment_box("rod", at(pin + a * (slider - pin), x_rod),
-                              at(pin + b * (slider - pin), x_rod), [1, 0, 0],
-                              L.rod_width + 2 * pad, L.rod + 2 * pad,
-                              pad=L.rod_width / 2 + pad)]
         lo, hi = self.stroke
         nrm = np.array([-u[1], u[0]])
         centre = self.e * nrm + (lo + hi) / 2 * u
         x_b = sleeve_x(x_rod + L.rod / 2, centre, u, hi - lo, L.web2_reach(self.r))
-        low = lowest(out)
-        out += slider_proxies(slider, u, centre, hi - lo, x_b, x_rod - L.rod / 2 + 0.5, low)
-        if self.follower == "slider":  # a link along the guide out to the handle, a peg
-            if abs(self.ext) > 1e-6:
-                out.append(px.segment_box("link", at(slider, x_b), at(end[:, 1:], x_b),
-                                          [1, 0, 0], L.link + 2 * pad, L.link + 2 * pad,
-                                          pad=3.0 + pad))
-            out += peg_proxies(end, x_b)
-        else:  # the coupler arm across the rod to the coupler point (the rod template's
-            # stadium, mu long), then the coupler's peg from the rod out to the handle's x
-            if abs(self.mu) > 1e-6:
-                foot = pin + self.lam * (slider - pin)
-                out.append(px.segment_box("rod", at(foot, x_rod), at(end[:, 1:], x_rod),
-                                          [1, 0, 0], L.rod_width + 2 * pad, L.rod + 2 * pad,
-                                          pad=L.rod_width / 2 + pad))
-            out += peg_proxies(end, x_rod, 1.5)
-        return out
+        # bar starts then ends (4, N, 3): the rod (a coupler point beyond an eye carries it on
+        # to it, the CAD's rod extension), then the slider's link along the guide out to the
+        # handle or the coupler arm across the rod to the coupler point (the rod template's
+        # stadium, mu long)
+        a, b = (min(self.lam, 0.0), max(self.lam, 1.0)) if self.follower == "coupler" else (0, 1)
+        rod = slider - pin
+        pts = np.empty((4, n, 3))
+        pts[::2, :, 0] = x_rod
+        np.add(pin, a * rod, out=pts[0, :, 1:])
+        np.add(pin, b * rod, out=pts[2, :, 1:])
+        bars = [("rod", L.rod_width + 2 * pad, L.rod + 2 * pad, L.rod_width / 2 + pad)]
+        if self.follower == "slider" and abs(self.ext) > 1e-6:
+            pts[1::2, :, 0] = x_b
+            pts[1, :, 1:] = slider
+            bars.append(("link", L.link + 2 * pad, L.link + 2 * pad, 3.0 + pad))
+        elif self.follower == "coupler" and abs(self.mu) > 1e-6:
+            pts[1::2, :, 0] = x_rod
+            np.add(pin, self.lam * rod, out=pts[1, :, 1:])
+            bars.append(bars[0])
+        pts[3, :, 1:] = end[:, 1:]
+        k = len(bars)
+        boxes, lows = px.segment_boxes(bars, pts[:k], pts[2:2 + k], [1, 0, 0])
+        out = [crankshaft(self.r, n)] + boxes
+        low = min(out[0].low(1), lows[0])
+        out[2:2] = slider_proxies(slider, u, centre, hi - lo, x_b, x_rod - L.rod / 2 + 0.5, low)
+        if self.follower == "slider":  # then a peg to the handle's x
+            return out + peg_proxies(end, x_b)
+        return out + peg_proxies(end, x_rod, 1.5)  # the coupler's, from the rod
 
     @classmethod
     def guesses(cls, follower, target, theta, box_size):
@@ -268,8 +268,11 @@ def sleeve_x(x_lo: float, centre: np.ndarray, u: np.ndarray, stroke: float,
 
 def _box_along(u: np.ndarray, n: int) -> np.ndarray:
     """(n, 3, 3) the rotation whose box axes are x, the yz direction u (2,) and its normal."""
-    R = np.array([[1.0, 0, 0], [0, u[0], -u[1]], [0, u[1], u[0]]])
-    return np.broadcast_to(R, (n, 3, 3))
+    R = np.zeros((n, 3, 3))
+    R[:, 0, 0] = 1.0
+    R[:, 1:, 1] = u
+    R[:, 1, 2], R[:, 2, 2] = -u[1], u[0]
+    return R
 
 
 def crankshaft(r: float, n: int) -> px.Proxy:
@@ -290,16 +293,17 @@ def slider_proxies(S: np.ndarray, u: np.ndarray, centre: np.ndarray, stroke: flo
     ``low`` (the part's lowest point), keeping the space under the sleeve to the part."""
     L, pad = LINK, LINK.pad
     n = len(S)
-    nrm = np.array([-u[1], u[0]])
-    half = np.abs(u) * (stroke + L.block[0]) / 2 + np.abs(nrm) * L.sleeve  # (y, z) AABB
-    lo = np.array([x_b - L.sleeve - pad, min(low, centre[0] - half[0] - pad),
-                   centre[1] - half[1] - pad])
-    hi = np.array([x_b + L.sleeve + L.back + pad, centre[0] + half[0] + pad,
-                   centre[1] + half[1] + pad])
+    (uy, uz), (cy, cz) = np.abs(u).tolist(), centre.tolist()
+    along = (stroke + L.block[0]) / 2
+    half_y, half_z = uy * along + uz * L.sleeve, uz * along + uy * L.sleeve  # (y, z) AABB
+    lo = (x_b - L.sleeve - pad, min(low, cy - half_y - pad), cz - half_z - pad)
+    hi = (x_b + L.sleeve + L.back + pad, cy + half_y + pad, cz + half_z + pad)
     guide = px.fixed_box("guide", lo, hi, n)
     x0, x1 = min(pin_tip, x_b - L.block[2] / 2) - pad, x_b + L.block[2] / 2 + pad
+    t = np.empty((n, 3))
+    t[:, 0], t[:, 1:] = (x0 + x1) / 2, S
     block = px.Proxy("slider", "box", (x1 - x0, L.block[0] + 2 * pad, L.block[1] + 2 * pad),
-                     _box_along(u, n), np.column_stack([np.full(n, (x0 + x1) / 2), S]))
+                     _box_along(u, n), t)
     return [guide, block]
 
 
@@ -308,11 +312,13 @@ def peg_proxies(end: np.ndarray, x_from: float, radius: float = LINK.peg) -> lis
     length = float(np.abs(end[:, 0] - x_from).max())
     if length <= 1.0:
         return []
-    mid = np.column_stack([(end[:, 0] + x_from) / 2, end[:, 1:]])
+    mid = end.copy()
+    mid[:, 0] += x_from
+    mid[:, 0] /= 2
     return [px.moving_cylinder("peg", mid, [1, 0, 0], radius + LINK.pad,
                                length + 2 * LINK.pad)]
 
 
 def lowest(proxies: list[px.Proxy]) -> float:
     """The lowest local y any of ``proxies`` reaches over the frames, mm."""
-    return min((p.extent(1)[0] for p in proxies), default=np.inf)
+    return min((p.low(1) for p in proxies), default=np.inf)

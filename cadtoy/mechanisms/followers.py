@@ -349,13 +349,13 @@ class Cam(Part):
             else:  # the round foot
                 out.append(px.moving_cylinder("face", _columns(0.0, lift + 1.5, 0.0, (n,)),
                                               [0, 1, 0], self.foot_radius, 3.0))
-            bars = [("rod", foot, top, [1, 0, 0], FAB.bar, FAB.bar, 0.0)]
+            out.append(px.segment_box("rod", foot, top, [1, 0, 0], FAB.bar, FAB.bar))
             # the handle: the rod's top moved out by (ox, oz), or on the helical's spin radius
             end = (self._handles(p, theta)[0] if f == "helical"
                    else _columns(self.ox, y, self.oz, (n,)))
             if np.abs(end - top).max() > FAB.bar:  # the arm, as the CAD pads it
-                bars.append(("link", top, end, [0, 1, 0], FAB.bar, FAB.bar, FAB.bar / 2))
-            out.extend(px.segment_boxes(bars))
+                out.append(px.segment_box("link", top, end, [0, 1, 0], FAB.bar, FAB.bar,
+                                          FAB.bar / 2))
             if f == "helical":
                 out.extend(self._spin_proxies(n))
             return out

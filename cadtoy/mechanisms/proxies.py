@@ -69,26 +69,45 @@ class Proxy:
         along each axis of the part frame; ``R`` may also be rows (N, 3) of one axis, giving
         (N,)."""
         if self.kind == "box":
-            return np.abs(R) @ (np.asarray(self.dims) / 2)
+            return np.abs(R) @ (np.array(self.dims) / 2)
         r, length = self.dims
-        ring = _RING * (r / np.cos(np.pi / 16))  # (2, 16): the 16-gon is symmetric
-        return (R[..., :2] @ ring).max(-1) + np.abs(R[..., 2]) * (length / 2)
+        ring = _RING * (r / _COS16)  # (2, 16): the 16-gon is symmetric
+        half = np.maximum.reduce(R[..., :2] @ ring, -1)
+        half += np.abs(R[..., 2]) * (length / 2)
+        return half
 
     def extent(self, axis: int) -> tuple[float, float]:
         """(lo, hi) of the solid along part-frame ``axis`` (0, 1, 2) over every frame, mm: the
         same numbers as ``aabb()[:, :, axis]``'s min and max, without the other axes."""
         if self.static and self.kind == "box":  # one frame: plain floats
-            c = float(self.t[0, axis])
-            half = sum(abs(r) * h / 2 for r, h in zip(self.R[0, axis].tolist(), self.dims,
-                                                      strict=True))
+            c, half = self._static_half(axis)
             return c - half, c + half
-        R = self.R[:1] if self.static else self.R
-        t = (self.t[:1] if self.static else self.t)[:, axis]
+        lo, hi = self._reach(axis)
+        return float(np.minimum.reduce(lo)), float(np.maximum.reduce(hi))
+
+    def low(self, axis: int) -> float:
+        """``extent(axis)[0]`` alone, mm."""
+        if self.static and self.kind == "box":
+            c, half = self._static_half(axis)
+            return c - half
+        return float(np.minimum.reduce(self._reach(axis, high=False)[0]))
+
+    def _static_half(self, axis: int) -> tuple[float, float]:
+        """A static box's centre and half size along ``axis``, plain floats, mm."""
+        half = sum(abs(r) * h / 2 for r, h in zip(self.R[0, axis].tolist(), self.dims,
+                                                  strict=True))
+        return float(self.t[0, axis]), half
+
+    def _reach(self, axis: int, high: bool = True):
+        """Lowest and (when ``high``, else None) highest points along ``axis``, flat arrays over
+        the distinct frames (a convex hull's: over its vertices too), mm."""
+        frames = slice(1) if self.static else slice(None)
+        R, t = self.R[frames, axis], self.t[frames, axis]
         if self.kind == "convex":
-            s = R[:, axis] @ np.asarray(self.vertices, float).T + t[:, None]
-            return float(s.min()), float(s.max())
-        half = self._half(R[:, axis])
-        return float((t - half).min()), float((t + half).max())
+            s = (R @ np.asarray(self.vertices, float).T + t[:, None]).ravel()
+            return s, s
+        half = self._half(R)
+        return t - half, (t + half if high else None)
 
 
 # the 26 unit directions to a cube's faces, edges and corners: a convex hull's points pushed
@@ -102,6 +121,7 @@ _EYE = np.eye(3)
 _EYE.flags.writeable = False
 _A16 = np.linspace(0, 2 * np.pi, 16, endpoint=False)
 _RING = np.array([np.cos(_A16), np.sin(_A16)])  # (2, 16) unit 16-gon, a cylinder's ring
+_COS16 = np.cos(np.pi / 16)  # the 16-gon's inner radius over its outer one
 
 
 def frame_from_z(axis: np.ndarray) -> np.ndarray:
@@ -130,8 +150,8 @@ def _frames(axis: tuple[float, float, float] | None, n: int) -> np.ndarray:
 def fixed_frame(axis, n: int) -> np.ndarray:
     """(n, 3, 3) read-only: ``frame_from_z(axis)`` of one direction ``axis`` (3,) in every
     frame (computed once per direction and frame count)."""
-    a = np.asarray(axis, float)
-    return _frames((float(a[0]), float(a[1]), float(a[2])), n)
+    x, y, z = np.asarray(axis, float).tolist()
+    return _frames((x, y, z), n)
 
 
 def _repeat(point, n: int) -> np.ndarray:
@@ -155,9 +175,9 @@ def moving_cylinder(name: str, centre: np.ndarray, axis, radius: float, length: 
 
 def fixed_box(name: str, lo, hi, n: int) -> Proxy:
     """An axis-aligned box from corner ``lo`` to ``hi`` (3,) that never moves (static)."""
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    return Proxy(name, "box", tuple((hi - lo).tolist()), _frames(None, n),
-                 _repeat((lo + hi) / 2, n), static=True)
+    lo, hi = np.asarray(lo, float).tolist(), np.asarray(hi, float).tolist()
+    return Proxy(name, "box", tuple(b - a for a, b in zip(lo, hi, strict=True)), _frames(None, n),
+                 _repeat([(a + b) / 2 for a, b in zip(lo, hi, strict=True)], n), static=True)
 
 
 def segment_box(name: str, p0: np.ndarray, p1: np.ndarray, normal, width: float,
@@ -170,37 +190,37 @@ def segment_box(name: str, p0: np.ndarray, p1: np.ndarray, normal, width: float,
     return Proxy(name, "box", size, R, (p0 + p1) / 2)
 
 
-def segment_boxes(bars: list[tuple]) -> list[Proxy]:
-    """``segment_box`` for several bars over the same N frames at once: ``bars`` holds
-    (name, p0, p1, normal, width, thickness, pad) tuples as its arguments."""
-    if not bars:
-        return []
-    p0 = np.stack([b[1] for b in bars])
-    p1 = np.stack([b[2] for b in bars])
-    normals = np.array([b[3] for b in bars], float)[:, None, :]
-    R, length = _bar_frames(p1 - p0, normals)
-    t = (p0 + p1) / 2
+def segment_boxes(bars: list[tuple], p0: np.ndarray, p1: np.ndarray,
+                  normal) -> tuple[list[Proxy], list[float]]:
+    """``segment_box`` for K bars over the same N frames at once: from ``p0`` to ``p1`` (K, N,
+    3), ``thickness`` along ``normal`` (3,) for all; ``bars`` holds K (name, width, thickness,
+    pad) tuples. Also each bar's lowest local y over the frames (``Proxy.low(1)``), mm."""
+    R, length = _bar_frames(p1 - p0, np.asarray(normal, float))
+    t = p0 + p1
+    t /= 2
     longest = length.max(1).tolist()
-    return [Proxy(name, "box", (longest[k] + 2 * pad, float(width), float(thickness)), R[k], t[k])
-            for k, (name, _, _, _, width, thickness, pad) in enumerate(bars)]
+    dims = [(longest[k] + 2 * pad, float(width), float(thickness))
+            for k, (_, width, thickness, pad) in enumerate(bars)]
+    half = np.matmul(np.abs(R[:, :, 1]), (np.array(dims) / 2)[:, :, None])[..., 0]
+    low = np.minimum.reduce(t[:, :, 1] - half, 1).tolist()
+    return [Proxy(bar[0], "box", size, R[k], t[k]) for k, (bar, size) in
+            enumerate(zip(bars, dims, strict=True))], low
 
 
 def _bar_frames(d: np.ndarray, normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rotations (..., 3, 3) with x along ``d`` (..., 3) and z along ``normal`` (broadcast
     to d) made perpendicular to it, and the lengths of d (...)."""
-    length = np.sqrt((d * d).sum(-1))
-    x = d / np.maximum(length, 1e-9)[..., None]
-    z = normal - (x * normal).sum(-1)[..., None] * x
-    z /= np.sqrt((z * z).sum(-1))[..., None]
+    length = np.sqrt(np.add.reduce(d * d, -1))
     R = np.empty(d.shape + (3,))
-    R[..., 0] = x
-    R[..., 2] = z
-    x0, x1, x2 = x[..., 0], x[..., 1], x[..., 2]
-    z0, z1, z2 = z[..., 0], z[..., 1], z[..., 2]
-    R[..., 0, 1] = z1 * x2 - z2 * x1  # z × x
-    R[..., 1, 1] = z2 * x0 - z0 * x2
-    R[..., 2, 1] = z0 * x1 - z1 * x0
+    x, z = R[..., 0], R[..., 2]
+    np.divide(d, np.maximum(length, 1e-9)[..., None], out=x)
+    np.subtract(normal, np.add.reduce(x * normal, -1)[..., None] * x, out=z)
+    z /= np.sqrt(np.add.reduce(z * z, -1))[..., None]
+    R[..., 1] = z[..., _NEXT] * x[..., _PREV] - z[..., _PREV] * x[..., _NEXT]  # z × x
     return R, length
+
+
+_NEXT, _PREV = np.array([1, 2, 0]), np.array([2, 0, 1])
 
 
 def prism_x(name: str, polygon: np.ndarray, thickness: float, angles: np.ndarray) -> Proxy:

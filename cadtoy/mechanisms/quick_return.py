@@ -31,7 +31,9 @@ from cadtoy.mechanisms.crank_slider import (
     slider_proxies,
 )
 
-_ALONG, _ACROSS = np.linspace(-1, 1, 41), np.linspace(-1, 1, 9)
+# the post_beyond_guide grid: along the guide (41, 1, 1), across it (9, 1) mm
+_ALONG = np.linspace(-1, 1, 41)[:, None, None]
+_ACROSS = (LINK.sleeve * np.linspace(-1, 1, 9))[:, None]
 OUTPUT_PARAMS = {"lever_tip": ("arm", "arm_angle"), "slider_z": ("guide", "ext", "lat")}
 
 
@@ -165,7 +167,7 @@ class QuickReturn(Part):
         V[:, names.index("ext")] = self.ext + (k - 1) * self.d
         return V
 
-    @property
+    @cached_property
     def swing(self) -> float:
         """Half the lever's swing, asin(r / d), rad."""
         return float(np.arcsin(self.r / self.d))
@@ -207,8 +209,8 @@ class QuickReturn(Part):
 
     @cached_property
     def _geometry(self):
-        _, P, a, v = self._lever(self.batch(), np.zeros(1))
-        P, a, v = P[0, 0], a[0, 0], v[0, 0]
+        c, s = np.cos(self.pivot), np.sin(self.pivot)
+        P, a, v = np.array([self.d * c, self.d * s]), np.array([-c, -s]), np.array([s, -c])
         stroke = 2 * abs(self.guide) * np.tan(self.swing)
         centre = P + self.guide * a
         for x in (P, a, v, centre):
@@ -229,12 +231,18 @@ class QuickReturn(Part):
         L = LINK
         P, a, v, centre, stroke = self._guide_geometry()
         reach = (stroke + L.block[0]) / 2 + L.block[0] / 2 + 4.0 + L.link  # sleeve and link
-        s = reach * _ALONG[:, None]  # a 41 x 9 grid over the sleeve and link
-        t = L.sleeve * _ACROSS
-        y = centre[0] + s * v[0] + t * a[0]
-        z = centre[1] + s * v[1] + t * a[1]
         room = L.post_margin + L.gap + L.pad
-        return bool(np.any((np.abs(z - P[1]) <= room) & (y <= P[0] + room)))
+        # most grids' bounds (grown past any rounding) already keep clear of the post
+        (py, pz), (cy, cz), (vy, vz), (ay, az) = P.tolist(), centre.tolist(), v.tolist(), a.tolist()
+        hy = reach * abs(vy) + L.sleeve * abs(ay) + 1e-6
+        hz = reach * abs(vz) + L.sleeve * abs(az) + 1e-6
+        if cy - hy > py + room or abs(cz - pz) > hz + room:
+            return False
+        yz = centre + reach * _ALONG * v  # a 41 x 9 grid over the sleeve and link (y, z)
+        yz = yz + _ACROSS * a
+        near = np.abs(yz[..., 1] - P[1]) <= room
+        near &= yz[..., 0] <= P[0] + room
+        return bool(near.any())
 
     def proxies(self, theta):
         """The solids ``cadtoy/cad/linkages.py`` builds (``LINK`` sizes): web 1, the slotted
@@ -244,59 +252,68 @@ class QuickReturn(Part):
         theta = np.asarray(theta, float)
         n = len(theta)
         L, pad = LINK, LINK.pad
-        p = self.batch()
-        psi = self._angles(p, theta)[0][0]
-        end = self._handles(p, theta)[0]
+        p = {k: float(getattr(self, k)) for k in self.names()}
+        num, den = self._slope(p, theta)
+        psi = np.arctan2(num, den)
         P, a, v, centre, stroke = self._guide_geometry()
+        c, s = (-a).tolist()  # the pivot direction's cos and sin
+        slider = self.follower == "slider_z"
+        if slider:
+            num /= den
+        end = self._tip(p, psi, c, s, num if slider else None)
+        dirs = np.empty((n, 2))
         ang = np.arctan2(a[1], a[0]) + psi
-        dirs = np.zeros((n, 3))
-        dirs[:, 1], dirs[:, 2] = np.cos(ang), np.sin(ang)
+        dirs[:, 0], dirs[:, 1] = np.cos(ang), np.sin(ang)
         x_rod = L.x_rod
-        P3 = np.tile([x_rod, *P], (n, 1))
         lo, hi = self.lever_span()
+        # bar ends (K, N, 3): the lever's two, then the slider's link corners (the slider,
+        # out of the sleeve's end along v, along a to the handle's level, back along v to the
+        # handle) or the arm's (the pivot, the handle at the lever's x)
+        pts = np.empty((6 if slider else 4, n, 3))
+        pts[:2, :, 0] = x_rod
+        np.add(P, (lo + L.lever_width / 2) * dirs, out=pts[0, :, 1:])
+        np.add(P, (hi - L.lever_width / 2) * dirs, out=pts[1, :, 1:])
         X = [1.0, 0.0, 0.0]
-        lever = ("lever", P3 + (lo + L.lever_width / 2) * dirs,
-                 P3 + (hi - L.lever_width / 2) * dirs, X, L.lever_width + 2 * pad,
-                 L.rod + 2 * pad, L.lever_width / 2 + pad)
+        bars = [("lever", L.lever_width + 2 * pad, L.rod + 2 * pad, L.lever_width / 2 + pad)]
         post_x = L.x_web2 + L.web / 2 + L.gap
-        if self.follower == "slider_z":
+        if slider:
             x_b = sleeve_x(L.x_web2 + L.web / 2, centre, v, stroke, L.web2_reach(self.r))
-            S = P + self.guide * a + (self.guide * np.tan(psi))[:, None] * v
-            # the link: out of the sleeve's end along v, along a to the handle's level, back
-            # along v to the handle, then a peg to its x
+            pts[2:, :, 0] = x_b
+            S, corner, turn = pts[2, :, 1:], pts[3, :, 1:], pts[4, :, 1:]
+            np.add(centre, (self.guide * np.tan(psi))[:, None] * v, out=S)
             rel = end[0, 1:] - S[0]
             side = 1.0 if rel @ v >= 0 else -1.0
             out_v = side * ((stroke + L.block[0]) / 2 + L.block[0] / 2 + 4.0)
-            corner = S + out_v * v
-            turn = corner + (rel @ a) * a
-
-            def at(yz):
-                xyz = np.empty((n, 3))
-                xyz[:, 0], xyz[:, 1:] = x_b, yz
-                return xyz
-
-            bars = [lever] + [(f"link{k}", at(p0), at(p1), X, L.link + 2 * pad,
-                               L.link + 2 * pad, 3.0 + pad)
-                              for k, (p0, p1) in enumerate(((S, corner), (corner, turn),
-                                                            (turn, end[:, 1:])))
-                              if np.linalg.norm(p1[0] - p0[0]) > 1e-6]
-            lever, *links = px.segment_boxes(bars)
+            np.add(S, out_v * v, out=corner)
+            np.add(corner, (rel @ a) * a, out=turn)
+            pts[5, :, 1:] = end[:, 1:]
+            step = pts[3:, 0, 1:] - pts[2:5, 0, 1:]  # the links in the first frame
+            kept = [k for k, long in enumerate(np.sqrt((step * step).sum(-1)) > 1e-6) if long]
+            bars += [(f"link{k}", L.link + 2 * pad, L.link + 2 * pad, 3.0 + pad) for k in kept]
+            ends = [0] + [k + 2 for k in kept]
+            (lever, *links), lows = px.segment_boxes(bars, pts[ends],
+                                                     pts[[e + 1 for e in ends]], X)
             out = [crankshaft(self.r, n), lever]
-            low = lowest(out)
+            low = min(out[0].low(1), lows[0])
             more = slider_proxies(S, v, centre, stroke, x_b, x_rod - L.rod / 2 + 0.5, low)
-            more += links + peg_proxies(end, x_b)
+            peg = peg_proxies(end, x_b)
+            low_more = min(lowest(more), *lows[1:], lowest(peg))
+            more += links + peg
             if self.post_beyond_guide():
                 post_x = x_b + L.sleeve + L.back + L.gap
         else:  # an arm on the lever to the handle, then a peg to its x
-            tip = end.copy()
-            tip[:, 0] = x_rod
-            lever, arm = px.segment_boxes([lever, ("arm", P3, tip, X, 8.0 + 2 * pad,
-                                                   L.rod + 2 * pad, 4.0 + pad)])
+            pts[2:, :, 0] = x_rod
+            pts[2, :, 1:] = P
+            pts[3, :, 1:] = end[:, 1:]
+            bars.append(("arm", 8.0 + 2 * pad, L.rod + 2 * pad, 4.0 + pad))
+            (lever, arm), lows = px.segment_boxes(bars, pts[[0, 2]], pts[[1, 3]], X)
             out = [crankshaft(self.r, n), lever]
-            low = lowest(out)
-            more = [arm] + peg_proxies(end, x_rod)
+            low = min(out[0].low(1), lows[0])
+            peg = peg_proxies(end, x_rod)
+            low_more = min(lows[1], lowest(peg))
+            more = [arm] + peg
         out += more
-        out.append(self._pivot_post(post_x, min(low, lowest(more)), n))
+        out.append(self._pivot_post(post_x, min(low, low_more), n))
         return out
 
     def _pivot_post(self, x0: float, low: float, n: int) -> px.Proxy:
