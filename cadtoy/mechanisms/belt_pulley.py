@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import cache
 from typing import ClassVar
 
 import numpy as np
@@ -97,10 +98,9 @@ class BeltPulley(Part):
             part = cls(d1=a, d2=b, crossed=crossed, dist=dist, radius=0.0, ox=0.0)
             return not part.outside(source[0], target[0], room) and not part.violations()
 
-        pairs = sorted(((abs(Fraction(a, b) - want), -(a + b), a, b)
-                        for a in DIAMETERS for b in DIAMETERS), key=lambda t: t[:2])
-        best = next((t for t in pairs if fits(t[2], t[3])), pairs[0])
-        return cls(d1=best[2], d2=best[3], crossed=crossed, dist=dist,
+        pairs = _pairs_for(want)
+        d1, d2 = next((t for t in pairs if fits(*t)), pairs[0])
+        return cls(d1=d1, d2=d2, crossed=crossed, dist=dist,
                    heading=float(np.arctan2(delta[1], delta[0])), radius=0.0, ox=0.0)
 
     def outside(self, y1: float, y2: float, room) -> bool:
@@ -195,3 +195,12 @@ def pulleys_for(rate: float, dist: float) -> tuple[int, int, bool]:
         if not BeltPulley(d1=a, d2=b, crossed=x, dist=dist, radius=0.0).violations():
             return a, b, x
     return pairs[0][2:]
+
+
+@cache
+def _pairs_for(want: Fraction) -> tuple[tuple[int, int], ...]:
+    """(d1, d2) pairs of ``DIAMETERS`` by how near d1 / d2 is to ``want``, the larger pair first
+    among equals (`BeltPulley.for_ratio` tries them in this order; once per ratio)."""
+    pairs = sorted(((abs(Fraction(a, b) - want), -(a + b), a, b)
+                    for a in DIAMETERS for b in DIAMETERS), key=lambda t: t[:2])
+    return tuple((a, b) for *_, a, b in pairs)
