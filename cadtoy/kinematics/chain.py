@@ -155,16 +155,17 @@ def joint_motion(joint: Joint, values: np.ndarray) -> RigidMotion:
     if joint.type == "slider":
         return RigidMotion(identities(len(values)), values[:, None] * a)
     eye, K, KK = _rodrigues(tuple(np.asarray(a, float).tolist()))
-    s, c = np.sin(values)[:, None, None], np.cos(values)[:, None, None]
-    R = eye + s * K + (1 - c) * KK
+    R = eye + np.sin(values) * K + (1 - np.cos(values)) * KK  # (9, F)
+    R = np.ascontiguousarray(R.T).reshape(-1, 3, 3)  # C order: matmul's sums follow the layout
     return RigidMotion(R, joint.origin - R @ joint.origin)
 
 
 @lru_cache(maxsize=256)
 def _rodrigues(a: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(I, K, K @ K) of Rodrigues' formula for the unit axis ``a``, once per axis."""
+    """(I, K, K @ K) of Rodrigues' formula for the unit axis ``a``, once per axis, as (9, 1)
+    columns (elementwise over frames, an (F, 3, 3) layout has inner loops of 3 elements)."""
     K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    out = (np.eye(3), K, K @ K)
+    out = tuple(m.reshape(9, 1) for m in (np.eye(3), K, K @ K))
     for m in out:
         m.flags.writeable = False
     return out

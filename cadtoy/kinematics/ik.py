@@ -34,10 +34,13 @@ component.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from cadtoy.kinematics.chain import FeatureChain, HandleMotion, _cross, slot_direction
+from cadtoy.rigid import RigidMotion
+from cadtoy.spec.model import Joint
 
 DAMPING = 1e-3  # initial Marquardt lambda, relative to the diagonal of J^T J
 MAX_ITERATIONS = 60
@@ -74,13 +77,15 @@ class IKResult:
     order. ``residuals`` (N, H) per handle, mm: the point's distance from its target
     (translational), the RMS corner distance (rigid), the distance from the slot line (slotted).
     ``method``: "fixed" (no joint), "closed-form", "batched" or "sequential"; ``iterations``: DLS
-    iterations summed over frames (0 for the closed forms)."""
+    iterations summed over frames (0 for the closed forms). ``motions``: ``chain.forward(values)``,
+    each solved component's motion in the anchor's frame-0 coordinates."""
 
     values: np.ndarray
     residuals: np.ndarray
     problems: tuple[Infeasibility, ...]
     iterations: int
     method: str
+    motions: tuple[RigidMotion, ...]
 
     @property
     def feasible(self) -> bool:
@@ -126,12 +131,13 @@ def solve_chain(
         start = np.asarray(start, float)
         q, iterations = _dls(chain, pairs, start)
         method = "batched"
-        first = _first_doubtful(chain, q, start, _residuals(chain, pairs, q), tol)
+        first = _first_doubtful(chain, q, start, _residuals(pairs, chain.forward(q)), tol)
         if first < n:  # the reference takes over from there, warm-started from the frame before
             q0 = q[first - 1] if first else start[0]
             q[first:], more = _sequential(chain, _frames(pairs, slice(first, None)), q0, tol)
             iterations, method = iterations + more, "sequential"
-    residuals = _residuals(chain, pairs, q)
+    motions = chain.forward(q)
+    residuals = _residuals(pairs, motions)
     for handle, r in zip(chain.handles, residuals.T, strict=True):
         bad = np.flatnonzero(r > tol)
         if bad.size:
@@ -146,7 +152,7 @@ def solve_chain(
         if bad.size:
             v = float(q[bad[0], i])
             problems.append(Infeasibility(int(bad[0]), name, "limit", v, lo if v < lo else hi))
-    return IKResult(q, residuals, tuple(problems), iterations, method)
+    return IKResult(q, residuals, tuple(problems), iterations, method, tuple(motions))
 
 
 def limit_slack(joint_type: str, tol: float, scale: float) -> float:
@@ -167,7 +173,7 @@ def _pairs(chain: FeatureChain, i: int, motion: HandleMotion) -> _Pairs:
             raise ValueError(f"rigid handle on {handle.component!r} needs rotations (N, 3, 3)")
         R = np.asarray(motion.rotations, float)
         local = chain.corners[i]
-        goal = np.einsum("nij,pj->npi", R, local - point) + goal
+        goal = _rotated(R, local - point) + goal
         return _Pairs(local, goal, 1 / np.sqrt(len(local)), chain.nodes[i], None)
     slot = slot_direction(chain.joints[0], point) if handle.connection == "slotted" else None
     return _Pairs(point[None], goal, 1.0, chain.nodes[i], slot)
@@ -177,31 +183,60 @@ def _closed_form(chain, pairs, start, tol, problems) -> np.ndarray:
     """(N, 1) least-squares values of a one-joint chain; appends "singular" problems. The hinge
     angle is unwrapped over the cycle, frame 0 within pi of ``start[0]`` (or 0)."""
     joint, name = chain.joints[0], chain.components[0]
-    w = np.concatenate([np.full(len(p.local), p.weight**2) for p in pairs])
-    local = np.concatenate([p.local for p in pairs])  # (P, 3)
-    goal = np.concatenate([p.goal for p in pairs], axis=1)  # (N, P, 3)
+    goal = _joined([p.goal for p in pairs], axis=1)  # (N, P, 3)
     a = joint.axis
     if joint.type == "slider":
+        w, local = _points(pairs)
         return (((goal - local) @ a) @ w / w.sum())[:, None]
-    q = local - joint.origin
+    if all(h.connection == "rigid" for h in chain.handles):  # the points are the corners
+        w, q_perp, turn, spread = _corner_arms(chain)
+    else:
+        w, local = _points(pairs)
+        q_perp, turn, spread = _arms(joint, local, w)
     v = goal - joint.origin
-    q_perp = q - np.outer(q @ a, a)
     A = np.einsum("npi,pi,p->n", v, q_perp, w)
-    B = np.einsum("npi,pi,p->n", v, _cross(a, q), w)
+    B = np.einsum("npi,pi,p->n", v, turn, w)
     if pairs[0].slot is not None:  # the handle must stay off the hinge axis
         dist = np.linalg.norm(v[:, 0] - np.outer(v[:, 0] @ a, a), axis=1)
-    else:  # the handle point must be off the axis to turn it
-        dist = np.full(len(v), np.sqrt(w @ (q_perp**2).sum(1) / w.sum()))
-    bad = np.flatnonzero(dist < tol)
-    if bad.size:
-        problems.append(Infeasibility(int(bad[0]), name, "singular", float(dist[bad[0]]), tol))
-    theta = np.unwrap(np.arctan2(B, A))
+        bad = np.flatnonzero(dist < tol)
+        if bad.size:
+            problems.append(Infeasibility(int(bad[0]), name, "singular", float(dist[bad[0]]), tol))
+    elif spread < tol:  # the handle points must be off the axis to turn it (at every frame)
+        problems.append(Infeasibility(0, name, "singular", spread, tol))
+    theta = np.arctan2(B, A)
+    if np.abs(theta[1:] - theta[:-1]).max(initial=0.0) < np.pi:  # np.unwrap adds zeros
+        theta[1:] += 0.0
+    else:
+        theta = np.unwrap(theta)
     ref = 0.0 if start is None else float(np.asarray(start)[0, 0])
     theta += 2 * np.pi * np.round((ref - theta[0]) / (2 * np.pi))
     return theta[:, None]
 
 
-def _positions(chain: FeatureChain, motions, p: _Pairs) -> np.ndarray:
+def _arms(joint: Joint, local: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """How points ``local`` (P, 3) weighted ``w`` (P,) turn with a hinge: their arms
+    perpendicular to its axis (P, 3), ``axis x arm`` (P, 3) and their weighted RMS distance from
+    the axis, mm."""
+    q = local - joint.origin
+    q_perp = q - np.outer(q @ joint.axis, joint.axis)
+    return q_perp, _cross(joint.axis, q), float(np.sqrt(w @ (q_perp**2).sum(1) / w.sum()))
+
+
+@lru_cache(maxsize=64)
+def _corner_arms(chain: FeatureChain) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """The weights and ``_arms`` of a one-hinge chain whose handles are all rigid: their residual
+    points are the corners, the same at every call."""
+    w = _joined([np.full(len(c), (1 / np.sqrt(len(c)))**2) for c in chain.corners])
+    return (w, *_arms(chain.joints[0], _joined(list(chain.corners)), w))
+
+
+def _points(pairs: list[_Pairs]) -> tuple[np.ndarray, np.ndarray]:
+    """The weights (P,) and frame-0 points (P, 3) of all residual points."""
+    return (_joined([np.full(len(p.local), p.weight**2) for p in pairs]),
+            _joined([p.local for p in pairs]))
+
+
+def _positions(motions: list[RigidMotion], p: _Pairs) -> np.ndarray:
     """(F, P, 3) current positions of the handle's residual points."""
     if p.node < 0:
         return np.broadcast_to(p.local, (len(p.goal), *p.local.shape))
@@ -209,18 +244,18 @@ def _positions(chain: FeatureChain, motions, p: _Pairs) -> np.ndarray:
     return p.local @ m.R.transpose(0, 2, 1) + m.t[:, None]
 
 
-def _residuals(chain: FeatureChain, pairs: list[_Pairs], q: np.ndarray) -> np.ndarray:
-    motions = chain.forward(q)
+def _residuals(pairs: list[_Pairs], motions: list[RigidMotion]) -> np.ndarray:
+    """(F, H) residuals of every handle at the configuration ``motions`` (``chain.forward``)."""
     out = []
     for p in pairs:
-        e = p.goal - _positions(chain, motions, p)  # (N, P, 3)
+        e = p.goal - _positions(motions, p)  # (N, P, 3)
         if p.slot is not None:
             d = np.einsum("nij,j->ni", motions[p.node].R, p.slot)
             e = e[:, 0] - np.einsum("ni,ni->n", e[:, 0], d)[:, None] * d
             out.append(np.linalg.norm(e, axis=1))
         else:
             out.append(np.sqrt((e**2).sum(2).sum(1) / e.shape[1]))  # .mean(1), without its overhead
-    return np.column_stack(out)
+    return out[0][:, None].copy() if len(out) == 1 else np.column_stack(out)
 
 
 def _dls(chain: FeatureChain, pairs: list[_Pairs], q: np.ndarray) -> tuple[np.ndarray, int]:
@@ -263,7 +298,7 @@ def _linearise(chain: FeatureChain, pairs, q) -> tuple[np.ndarray, np.ndarray]:
     motions = chain.forward(q)
     es, Js = [], []
     for p in pairs:
-        x = _positions(chain, motions, p)
+        x = _positions(motions, p)
         es.append((p.weight * (p.goal - x)).reshape(len(q), -1))
         Js.append((p.weight * chain.jacobian(motions, p.node, x)).reshape(len(q), -1, chain.dof))
     return np.concatenate(es, 1), np.concatenate(Js, 1)
@@ -281,9 +316,24 @@ def _sequential(chain, pairs, q0: np.ndarray, tol: float) -> tuple[np.ndarray, i
         prev, it = _dls(chain, frame, prev)
         q[j:] = prev[0]
         iterations += it
-        if _residuals(chain, frame, prev).max() > tol:
+        if _residuals(frame, chain.forward(prev)).max() > tol:
             break
     return q, iterations
+
+
+def _joined(arrays: list[np.ndarray], axis: int = 0) -> np.ndarray:
+    """``np.concatenate(arrays, axis)``, without its copy for one array."""
+    return arrays[0] if len(arrays) == 1 else np.concatenate(arrays, axis)
+
+
+def _rotated(R: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """(N, P, 3) points ``x`` (P, 3) rotated by ``R`` (N, 3, 3) at every frame:
+    ``np.einsum("nij,pj->npi", R, x)`` summed in its order, each product over all frames at once
+    (the einsum's inner loops run over 3 elements)."""
+    Rt = R.transpose(2, 1, 0).copy()  # (j, i, N)
+    xt = x.T[:, :, None, None]  # (j, P, 1, 1)
+    out = ((xt[0] * Rt[0] + xt[2] * Rt[2]) + xt[1] * Rt[1]).transpose(2, 0, 1)
+    return np.ascontiguousarray(out)  # what follows sums in the order of its memory layout
 
 
 def _frames(pairs: list[_Pairs], frames: slice) -> list[_Pairs]:

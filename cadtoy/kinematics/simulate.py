@@ -6,21 +6,29 @@ parent's composed with its own joint motion; a ``free`` component is posed by it
 translational handle translates it and keeps its frame-0 orientation). Passing the previous
 ``Simulation`` re-solves only the chains whose handle motions changed (compared by identity, so
 reuse unchanged ``HandleMotion`` objects) or whose anchors moved, warm-started from the previous
-solution.
+solution. A one-joint chain that would find its previous solution again keeps it: when its new
+handle motions hold the same bits, or when only the anchor of a chain solved relative to it moved.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
-from cadtoy.kinematics.chain import FeatureChain, HandleMotion, feature_chains, joint_motion
+from cadtoy.kinematics.chain import (
+    FeatureChain,
+    FeatureChains,
+    HandleMotion,
+    feature_chains,
+    joint_motion,
+)
 from cadtoy.kinematics.errors import ComponentError, component_errors
 from cadtoy.kinematics.ik import IKResult, Infeasibility, solve_chain
 from cadtoy.kinematics.slot import Slot, slot_of
 from cadtoy.rigid import RigidMotion
-from cadtoy.spec.model import Toy
+from cadtoy.spec.model import Component, Handle, Toy
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,87 +83,160 @@ def simulate(
     ``tol`` as any ``previous``). See ``solve_chain`` for ``tol``."""
     if previous is not None and previous.toy is not toy:
         raise ValueError("previous is a simulation of another toy: pass previous=None")
-    chains = feature_chains(toy)
-    missing = {h.component for h in toy.handles} - motions.keys()
+    layout = _layout(toy)
+    missing = layout.handles.keys() - motions.keys()
     if missing:
         raise ValueError(f"no handle motion for {sorted(missing)}")
     n = toy.frames
-    for name, m in motions.items():
-        if np.shape(m.points) != (n, 3) or (m.rotations is not None
-                                            and np.shape(m.rotations) != (n, 3, 3)):
+    inputs = {} if previous is None else previous.inputs
+    changed = {k for k, m in motions.items() if inputs.get(k) is not m}
+    new = {k for k in changed if not _same_motion(motions[k], inputs.get(k))}  # by value
+    for name, m in motions.items():  # the unchanged ones were checked when first simulated
+        if name in changed and (np.shape(m.points) != (n, 3) or (
+                m.rotations is not None and np.shape(m.rotations) != (n, 3, 3))):
             raise ValueError(f"handle motion of {name!r}: points must be ({n}, 3) and rotations "
                              f"({n}, 3, 3), one row per frame")
-    relative = set(toy.options.decompose)
-    changed = {k for k, m in motions.items() if previous is None or previous.inputs.get(k) is not m}
-    values = {c.name: np.zeros(n) for c in toy.components if c.joint.dof}
-    results, slots = {}, {}
-    if previous is not None:
-        values.update(previous.joint_values)
-        results.update(previous.results)
-        slots.update(previous.slots)
-    dirty = {name for name in chains.free if name in changed}
+    if previous is None:
+        values = {name: np.zeros(n) for name in layout.dof}
+        results, slots = {}, {}
+    else:
+        values, results, slots = (dict(previous.joint_values), dict(previous.results),
+                                  dict(previous.slots))
+    dirty = changed.intersection(layout.chains.free)
     world: dict[str, RigidMotion] = {}
-
-    def moved(name: str) -> bool:
-        while name != "base":
-            if name in dirty:
-                return True
-            comp = toy.component(name)
-            if comp.joint.type == "free" and name not in relative:
-                return False
-            name = comp.parent
-        return False
 
     def pose(name: str) -> RigidMotion | None:
         if name == "base":
             return None
         if name not in world:
-            world[name] = (previous.motions[name] if previous is not None and not moved(name)
-                           else _compose(toy, name, values, motions, relative, pose))
+            world[name] = (previous.motions[name]
+                           if previous is not None and dirty.isdisjoint(layout.up[name])
+                           else _compose(layout, name, values, results, motions,
+                                    pose(layout.parent[name])))
         return world[name]
 
-    for chain in chains.chains:
-        if previous is not None and not moved(chain.anchor) and not (
-            changed & {h.component for h in chain.handles}
-        ):
-            continue
+    for chain, name, driven in zip(layout.chains.chains, layout.names, layout.driven,
+                                   strict=True):
+        if previous is not None:
+            still = dirty.isdisjoint(layout.up.get(chain.anchor, ()))  # the anchor has not moved
+            if still and changed.isdisjoint(driven):
+                continue
+            if (new.isdisjoint(driven) and (still or chain.relative)
+                    and _repeatable(chain, results[name])):  # the same solution again
+                dirty.update(chain.components)
+                continue
         anchor = None if chain.relative else pose(chain.anchor)
         targets = tuple(_in_frame(anchor, motions[h.component]) for h in chain.handles)
-        result = solve_chain(chain, targets, start=_start(chain, results.get(chain.name)), tol=tol)
-        results[chain.name] = result
-        for name, v in zip(chain.components, result.values.T, strict=True):
-            values[name] = v
+        result = solve_chain(chain, targets, start=_start(chain, results.get(name)), tol=tol)
+        results[name] = result
+        for component, v in zip(chain.components, result.values.T, strict=True):
+            values[component] = v
         dirty.update(chain.components)
         if chain.handles[0].connection == "slotted":
             slots[chain.handles[0].component] = slot_of(chain, result.values, targets[0])
-    for c in toy.components:
-        pose(c.name)
+    for name, parent in layout.parent.items():  # parents first
+        if name not in world:
+            world[name] = (previous.motions[name]
+                           if previous is not None and dirty.isdisjoint(layout.up[name])
+                           else _compose(layout, name, values, results, motions,
+                                    world.get(parent)))
     return Simulation(toy, dict(motions), world, values, results, slots)
 
 
-def _compose(toy, name, values, motions, relative, pose) -> RigidMotion:
-    comp = toy.component(name)
-    parent = pose(comp.parent)
+@dataclass(frozen=True, eq=False)
+class _Layout:
+    """What ``simulate`` looks up about a toy, once per Toy object. ``parent``: every
+    component's, in the toy's order; ``up[c]``: the components whose new joint values or handle
+    motions move ``c`` (itself and its ancestors up to a free component posed in the world);
+    ``dof``: the hinge and slider components; ``own[c]``: (chain name, index) of a component whose
+    joint motion is the chain's ``IKResult.motions[index]`` (the first joint of its chain); per
+    chain, its ``names`` and the handle components it is ``driven`` by."""
+
+    frames: int
+    chains: FeatureChains
+    components: dict[str, Component]
+    handles: dict[str, Handle]
+    relative: frozenset[str]
+    parent: dict[str, str]
+    up: dict[str, frozenset[str]]
+    dof: tuple[str, ...]
+    own: dict[str, tuple[str, int]]
+    names: tuple[str, ...]
+    driven: tuple[frozenset[str], ...]
+
+
+@lru_cache(maxsize=32)
+def _layout(toy: Toy) -> _Layout:
+    components = {c.name: c for c in toy.components}
+    relative = frozenset(toy.options.decompose)
+
+    def posed(c: Component) -> bool:  # posed in the world, whatever its ancestors do
+        return c.joint.type == "free" and c.name not in relative
+
+    up = {}
+    for name, node in components.items():
+        path = [name]
+        while node.parent != "base" and not posed(node):
+            node = components[node.parent]
+            path.append(node.name)
+        up[name] = frozenset(path)
+    chains = feature_chains(toy)
+    return _Layout(
+        toy.frames, chains, components, {h.component: h for h in toy.handles},
+        relative, {name: c.parent for name, c in components.items()}, up,
+        tuple(c.name for c in toy.components if c.joint.dof),
+        {c: (ch.name, i) for ch in chains.chains for i, c in enumerate(ch.components)
+         if ch.parents[i] < 0}, tuple(ch.name for ch in chains.chains),
+        tuple(frozenset(h.component for h in ch.handles) for ch in chains.chains),
+    )
+
+
+def _compose(layout: _Layout, name: str, values, results, motions, parent: RigidMotion | None
+             ) -> RigidMotion:
+    comp = layout.components[name]
     if comp.joint.type == "free":
-        own = _handle_pose(toy, name, motions[name])
-        return parent.compose(own) if parent is not None and name in relative else own
+        own = _handle_pose(layout.handles[name], motions[name])
+        return parent.compose(own) if parent is not None and name in layout.relative else own
     if comp.joint.type == "fixed":
-        return parent if parent is not None else RigidMotion.identity(toy.frames)
-    own = joint_motion(comp.joint, values[name])
+        return parent if parent is not None else RigidMotion.identity(layout.frames)
+    chain, i = layout.own.get(name, (None, 0))
+    own = joint_motion(comp.joint, values[name]) if chain is None else results[chain].motions[i]
     return own if parent is None else parent.compose(own)
 
 
-def _handle_pose(toy: Toy, name: str, motion: HandleMotion) -> RigidMotion:
+def _handle_pose(handle: Handle, motion: HandleMotion) -> RigidMotion:
     """The pose a handle gives a free component: rotation (rigid only) about its point."""
-    handle = next(h for h in toy.handles if h.component == name)
     point = handle.point if motion.point is None else np.asarray(motion.point, float)
     if handle.connection == "translational":
         R = np.broadcast_to(np.eye(3), (len(motion.points), 3, 3)).copy()
     elif motion.rotations is None:
-        raise ValueError(f"rigid handle on {name!r} needs rotations (N, 3, 3)")
+        raise ValueError(f"rigid handle on {handle.component!r} needs rotations (N, 3, 3)")
     else:
         R = np.asarray(motion.rotations, float)
     return RigidMotion(R, np.asarray(motion.points, float) - R @ point)
+
+
+def _same_motion(a: HandleMotion, b: HandleMotion | None) -> bool:
+    """True if ``a`` and ``b`` hold the same bits in the same memory layouts."""
+    return b is not None and all(_same(x, y) for x, y in ((a.points, b.points),
+                                                          (a.rotations, b.rotations),
+                                                          (a.point, b.point)))
+
+
+def _same(a: np.ndarray | None, b: np.ndarray | None) -> bool:
+    if a is None or b is None:
+        return a is b
+    return (isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.dtype == b.dtype
+            and a.shape == b.shape and a.strides == b.strides and a.tobytes() == b.tobytes())
+
+
+def _repeatable(chain: FeatureChain, result: IKResult) -> bool:
+    """True if solving ``chain`` again for the targets that gave ``result``, from ``result``,
+    gives ``result`` bit for bit: a closed form that ignores its start (no joint, a slider), or
+    a hinge's, whose start only picks the turn (not from 0: a zero's sign could flip)."""
+    if chain.dof != 1:
+        return chain.dof == 0
+    return chain.joints[0].type == "slider" or (result.feasible and result.values[0, 0] != 0)
 
 
 def _in_frame(anchor: RigidMotion | None, motion: HandleMotion) -> HandleMotion:
