@@ -204,8 +204,8 @@ def _closed_form(chain, pairs, start, tol, problems) -> np.ndarray:
     elif spread < tol:  # the handle points must be off the axis to turn it (at every frame)
         problems.append(Infeasibility(0, name, "singular", spread, tol))
     theta = np.arctan2(B, A)
-    if np.abs(theta[1:] - theta[:-1]).max(initial=0.0) < np.pi:  # np.unwrap adds zeros
-        theta[1:] += 0.0
+    if np.abs(theta[1:] - theta[:-1]).max(initial=0.0) < np.pi:  # no jump to unwrap:
+        theta[1:] += 0.0  # what np.unwrap would add (a -0.0 becomes 0.0)
     else:
         theta = np.unwrap(theta)
     ref = 0.0 if start is None else float(np.asarray(start)[0, 0])
