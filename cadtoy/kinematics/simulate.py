@@ -115,8 +115,8 @@ def simulate(
                                     pose(layout.parent[name])))
         return world[name]
 
-    for chain, name, driven in zip(layout.chains.chains, layout.names, layout.driven,
-                                   strict=True):
+    for chain, driven in zip(layout.chains.chains, layout.driven, strict=True):
+        name = chain.name
         if previous is not None:
             still = dirty.isdisjoint(layout.up.get(chain.anchor, ()))  # the anchor has not moved
             if still and changed.isdisjoint(driven):
@@ -134,12 +134,8 @@ def simulate(
         dirty.update(chain.components)
         if chain.handles[0].connection == "slotted":
             slots[chain.handles[0].component] = slot_of(chain, result.values, targets[0])
-    for name, parent in layout.parent.items():  # parents first
-        if name not in world:
-            world[name] = (previous.motions[name]
-                           if previous is not None and dirty.isdisjoint(layout.up[name])
-                           else _compose(layout, name, values, results, motions,
-                                    world.get(parent)))
+    for name in layout.parent:
+        pose(name)
     return Simulation(toy, dict(motions), world, values, results, slots)
 
 
@@ -150,7 +146,7 @@ class _Layout:
     motions move ``c`` (itself and its ancestors up to a free component posed in the world);
     ``dof``: the hinge and slider components; ``own[c]``: (chain name, index) of a component whose
     joint motion is the chain's ``IKResult.motions[index]`` (the first joint of its chain); per
-    chain, its ``names`` and the handle components it is ``driven`` by."""
+    chain, the handle components it is ``driven`` by."""
 
     frames: int
     chains: FeatureChains
@@ -161,7 +157,6 @@ class _Layout:
     up: dict[str, frozenset[str]]
     dof: tuple[str, ...]
     own: dict[str, tuple[str, int]]
-    names: tuple[str, ...]
     driven: tuple[frozenset[str], ...]
 
 
@@ -186,7 +181,7 @@ def _layout(toy: Toy) -> _Layout:
         relative, {name: c.parent for name, c in components.items()}, up,
         tuple(c.name for c in toy.components if c.joint.dof),
         {c: (ch.name, i) for ch in chains.chains for i, c in enumerate(ch.components)
-         if ch.parents[i] < 0}, tuple(ch.name for ch in chains.chains),
+         if ch.parents[i] < 0},
         tuple(frozenset(h.component for h in ch.handles) for ch in chains.chains),
     )
 

@@ -62,8 +62,12 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
         """(K, 3N) handle points at parameter vectors ``V`` (K, len(v))."""
         return part._handles(part.batch(V), theta).reshape(len(V), -1)
 
+    def jacobian_t(H: np.ndarray) -> np.ndarray:
+        """(n, 3N) transposed forward differences from ``H`` (n + 1, 3N): a vector, its bumps."""
+        return (H[1:n + 1] - H[:1]) / h
+
     H = handles(v + bump)
-    r, JT = H[0] - goal, (H[1:n + 1] - H[:1]) / h  # JT (n, 3N): forward differences
+    r, JT = H[0] - goal, jacobian_t(H)
     lam = 1e-3
     for last in range(steps)[::-1]:
         A, err = JT @ JT.T, float(r @ r)
@@ -92,9 +96,7 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
         if E[k] > (1.0 - REFIT_GAIN) * err:  # the step gained under REFIT_GAIN
             break
         if last:
-            if k:
-                H = handles(W[k] + bump)
-            JT = (H[1:n + 1] - H[:1]) / h
+            JT = jacobian_t(H if k == 0 else handles(W[k] + bump))
     return part.with_vector(v)
 
 
