@@ -314,6 +314,7 @@ def build_top_plate(ctx, meshes: dict) -> None:
         cutouts.append(_fit_cutout(pts))
         sections[id(cutouts[-1])] = (s.name, pts)
         ctx.note(f"top plate: a {cutouts[-1].kind} cut-out lets {s.name} through")
+    cutouts = _merged(cutouts, sections, ctx)
     lo, hi = ctx.box_min[[0, 2]], ctx.box_max[[0, 2]]
     kept = []
     for c in cutouts:  # TopPlate refuses a cut-out within min_wall of its edge
@@ -365,6 +366,65 @@ def _bridged(boxes: list, pr) -> list:
                     if 0 <= gap < limit:
                         a[1][k] = b[0][k] + 1e-3
     return boxes
+
+
+def _merged(cutouts: list[Cutout], sections: dict, ctx) -> list[Cutout]:
+    """``cutouts`` with every two swept-section cut-outs (``sections``: id -> (solid, points))
+    that would leave less than 2 min_wall of plate between them replaced by one fitted to both
+    sections (updating ``sections``): such a sliver cannot be printed."""
+    pr = ctx.printer
+    out = list(cutouts)
+    merging = True
+    while merging:
+        merging = False
+        swept = [c for c in out if id(c) in sections]
+        for i, a in enumerate(swept):
+            b = next((b for b in swept[i + 1:]
+                      if _cut_gap(a, b, pr.clearance) < 2 * pr.min_wall), None)
+            if b is None:
+                continue
+            (na, pa), (nb, pb) = sections.pop(id(a)), sections.pop(id(b))
+            both = _fit_cutout(np.concatenate([pa, pb]))
+            sections[id(both)] = (f"{na} and {nb}", np.concatenate([pa, pb]))
+            out = [both if c is a else c for c in out if c is not b]
+            ctx.note(f"top plate: one cut-out lets {na} and {nb} through (two would leave a "
+                     "sliver of plate between them)")
+            merging = True
+            break
+    return out
+
+
+def _cut_gap(a: Cutout, b: Cutout, grow: float) -> float:
+    """mm of plate between two hole or slot cut-outs as TopPlate cuts them (grown by
+    ``grow`` all round); negative where they overlap."""
+    (a0, a1, ra), (b0, b1, rb) = _stadium(a, grow), _stadium(b, grow)
+    return _segment_distance(a0, a1, b0, b1) - ra - rb
+
+
+def _stadium(c: Cutout, grow: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """(one end, the other end, radius) of a hole's or slot's stadium in x, z, mm."""
+    p = np.array([c.x, c.z])
+    if c.kind != "slot":
+        return p, p, float(c.size) / 2 + grow
+    length, width = c.size
+    u = np.array([np.cos(np.radians(c.angle)), np.sin(np.radians(c.angle))])
+    half = max(length - width, 0.0) / 2
+    return p - half * u, p + half * u, width / 2 + grow
+
+
+def _segment_distance(a0, a1, b0, b1) -> float:
+    """Distance between the 2-D segments a0-a1 and b0-b1 (0 where they cross)."""
+    def point(p, q0, q1):
+        d = q1 - q0
+        t = 0.0 if not d @ d else float(np.clip((p - q0) @ d / (d @ d), 0.0, 1.0))
+        return float(np.linalg.norm(p - (q0 + t * d)))
+
+    def side(p, q, r):
+        return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+
+    if (side(a0, a1, b0) * side(a0, a1, b1) < 0) and (side(b0, b1, a0) * side(b0, b1, a1) < 0):
+        return 0.0
+    return min(point(a0, b0, b1), point(a1, b0, b1), point(b0, a0, a1), point(b1, a0, a1))
 
 
 def _fit_cutout(pts: np.ndarray) -> Cutout:

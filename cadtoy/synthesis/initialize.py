@@ -33,6 +33,8 @@ BELT_REACH = 30.0  # mm a driven axis may be lengthened to give its belt room be
 MOUNT_SHIFTS = (0.0, -0.1, 0.1, -0.2, 0.2)  # of the box length, tried in this order
 AXLE_REACH = 5.0  # mm beyond an axis' x range where a handle counts as over its axle
 BELT_ROOM = 4.0  # mm kept round a belt's pulleys and run from what does not turn with it
+PLATE_GAP = 1.0  # mm a stacked axis is lowered by beyond what its start part pokes into the plate
+LOWER_ROUNDS = 3  # an axis is lowered (and its parts refitted) at most this often
 SLOT_DRIVES = {"linear_y": np.array([0.0, 1.0, 0.0]), "linear_z": np.array([0.0, 0.0, 1.0])}
 
 
@@ -142,6 +144,69 @@ def fit_handle(toy: Toy, handle: Handle, axis: AxisState, options: list[tuple[st
     if sum(depth):  # still poking out: refit it into the box where the error allows
         fit = _settled(fit, local, theta, mount, toy, box, top, depth)
     return category, target, s, fit
+
+
+def _stacked(analysis: Analysis) -> set[str]:
+    """The axes of z clusters split by period: their heights are the analysis' stacking, a
+    spacing apart in the box's upper half (the top one a spacing under the box's top: 17 mm
+    under construction-site's plate), which knows nothing of the parts, so `initialize` lowers
+    one whose start part pokes into the top plate. (Every other axis is at half the box
+    height, as paper 5.2 puts it; the annealer takes out what a start part of its pokes.)"""
+    count: dict[int, int] = {}
+    for a in analysis.axes:
+        count[a.cluster] = count.get(a.cluster, 0) + 1
+    return {a.name for a in analysis.axes if count[a.cluster] > 1}
+
+
+def _belted(axes: tuple[AxisState, ...], name: str, stacked: set[str]) -> tuple[str, ...]:
+    """Axis ``name`` and the ``stacked`` axes belted to it, directly or through one another,
+    in ``axes`` order: lowered together, their belts keep their lengths (and so their
+    ratios)."""
+    group, grown = {name}, True
+    while grown:
+        more = {a.name for a in axes if a.name in stacked and (a.parent in group or any(
+            b.name in group and b.parent == a.name for b in axes))}
+        grown = not more <= group
+        group |= more
+    return tuple(a.name for a in axes if a.name in group)
+
+
+def _dropped(drops: dict[tuple[str, tuple[str, ...]], list[float]], name: str) -> float:
+    """mm axis ``name`` was lowered by, with every group it is in."""
+    return sum(sum(mm) for (_, group), mm in drops.items() if name in group)
+
+
+def _keeps_belts(axes: tuple[AxisState, ...], names: tuple[str, ...], drop: float, inexact: int,
+                 box) -> bool:
+    """Whether the belts of ``axes`` (before `belts`) still give as many axes their exact
+    speeds with the axes ``names`` ``drop`` mm lower (``inexact``: the belts' warnings
+    before)."""
+    lowered = tuple(dataclasses.replace(a, y=a.y - drop) if a.name in names else a
+                    for a in axes)
+    return len(belts(lowered, belt_room(box))[2]) <= inexact
+
+
+def _lowering(toy: Toy, part: Part, axis: AxisState, rounds: int) -> float:
+    """mm to lower ``axis`` by so that its start ``part`` keeps ``PLATE_GAP`` under the top
+    plate with what must stay below it (its rods and links pass the plate); 0 when it does
+    already, after ``LOWER_ROUNDS`` lowerings, or where the axle would come within its collar of
+    the floor."""
+    from cadtoy.synthesis.evaluate import THROUGH_TOP
+
+    if rounds >= LOWER_ROUNDS:
+        return 0.0
+    plate = float(toy.box.max[1] - axis.y)
+    proxies = [p for p in part.placed_proxies(axis.angles(toy.times), plate)
+               if p.name not in THROUGH_TOP]
+    if not proxies:
+        return 0.0
+    top = float(proxy_aabbs(proxies)[:, :, 1, 1].max()) + axis.y
+    excess = top - (float(toy.box.max[1]) - WALL)
+    if excess <= 0.0:
+        return 0.0
+    drop = excess + PLATE_GAP
+    lowest = float(toy.box.min[1]) + WALL + COLLAR_W  # the axle's collar stays off the floor
+    return drop if axis.y - drop >= lowest else 0.0
 
 
 def shifted_fit(fit: FitResult, dx: float, local: np.ndarray, theta: np.ndarray,
@@ -341,11 +406,15 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
     """Analyse, build axes, fit a part to every handle; decompose chains whose single part fits
     worse than N·δ_f (paper 5.2) and start again on the decomposed toy."""
     warnings: list[str] = []
+    drops: dict[tuple[str, tuple[str, ...]], list[float]] = {}  # (axis, with it) -> mm, per round
+    fitted: dict[tuple[str, AxisState], tuple | None] = {}  # `fit_handle` by component, axis
     while True:
         trained = frozenset(n for n, _ in toy.gear_train.driven) if toy.gear_train else frozenset()
         analysis = analyze_toy(toy, trained)
         axes = restack(reparent(axes_from(analysis), toy.box), analysis) or (default_axis(toy),)
-        axes, transmission, belt_warnings = belts(axes, belt_room(toy.box))
+        planned = tuple(dataclasses.replace(a, y=a.y - _dropped(drops, a.name)) for a in axes)
+        stacked = _stacked(analysis)
+        axes, transmission, belt_warnings = belts(planned, belt_room(toy.box))
         main = next(a for a in axes if a.main)
         parts, targets, cats, fits = [], {}, {}, {}
         if toy.gear_train is not None:
@@ -353,11 +422,14 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
             axes = tuple(main if a.main else a for a in axes)
             parts += train_parts(toy, main, rng)
             cats.update({c: "gear_train" for c in trained})
-        redo = None
+        redo, lowered, unfit = None, False, []
         for handle in (h for h in toy.handles if h.component not in trained):
             a_an = analysis.axis_of(handle.name)
             axis = next(a for a in axes if a.name == a_an.name) if a_an is not None else main
-            found = fit_handle(toy, handle, axis, _options(toy, handle, analysis), rng)
+            key = (handle.component, axis)  # a lowering refits only the lowered axes' handles
+            if key not in fitted:
+                fitted[key] = fit_handle(toy, handle, axis, _options(toy, handle, analysis), rng)
+            found = fitted[key]
             if found is None:
                 raise ValueError(f"{handle.component}: no allowed part type can make its motion "
                                  f"(options.parts = {list(toy.options.parts)})")
@@ -367,21 +439,37 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
                     and needs_decomposition(sqrt_e, toy, handle.component)):
                 redo = handle.component
                 break
+            group = _belted(planned, axis.name, stacked)
+            drop = (_lowering(toy, fit.part, axis, len(drops.get((axis.name, group), ())))
+                    if axis.name in stacked else 0.0)
+            if drop and _keeps_belts(planned, group, drop, len(belt_warnings), toy.box):
+                drops.setdefault((axis.name, group), []).append(drop)
+                lowered = True  # fit every handle again on the lowered axis
+                break
             if not fit.feasible:
-                warnings.append(f"{handle.component}: the best part ({fit.part.TYPE}) breaks "
-                                f"its constraints: {'; '.join(fit.violations)}")
+                unfit.append(f"{handle.component}: the best part ({fit.part.TYPE}) breaks "
+                             f"its constraints: {'; '.join(fit.violations)}")
             n = sum(p.type == fit.part.TYPE for p in parts) + 1
             parts.append(PlacedPart(f"{fit.part.TYPE}-{n}", fit.part, axis.name, s,
                                     drives=handle.component))
             targets[handle.component], cats[handle.component] = target, category
             fits[handle.component] = fit
+        if lowered:
+            continue
         if redo is None:
+            warnings += unfit
             break
         warnings.append(f"{redo}: one part cannot make its motion, so it is decomposed into its "
                         "parent's motion and its own relative to the parent")
         toy = decompose(toy, redo).toy
+        fitted.clear()
     design = place_belts(Design(axes, tuple(parts) + transmission))
     warnings += belt_warnings
+    for (name, group), mm in drops.items():
+        also = [n for n in group if n != name]
+        warnings.append(f"{', '.join((name, *also))}: lowered {sum(mm):.1f} mm so that the "
+                        f"parts of {name} fit under the top plate"
+                        + (f" ({', '.join(also)} with it, for the belts)" if also else ""))
     return Initial(toy, analysis, design, targets, cats, fits, tuple(warnings))
 
 

@@ -13,11 +13,15 @@ from cadtoy.mechanisms.ellipse_cam import EllipseCam
 from cadtoy.mechanisms.fitting import FitResult
 from cadtoy.mechanisms.quick_return import QuickReturn
 from cadtoy.spec import load_toy
+from cadtoy.synthesis.collision import proxy_aabbs
 from cadtoy.synthesis.design import Design
+from cadtoy.synthesis.evaluate import THROUGH_TOP, WALL
 from cadtoy.synthesis.initialize import (
     AXLE_REACH,
     BELT_END,
     BELT_REACH,
+    PLATE_GAP,
+    _keeps_belts,
     axes_from,
     belt_room,
     initialize,
@@ -88,6 +92,32 @@ def test_no_handle_sits_under_a_higher_axle_of_its_cluster(site):
             for h in a.handles:
                 x = analysis.handle(h).center[0]
                 assert not b.x_lo - AXLE_REACH <= x <= b.x_hi + AXLE_REACH, (h, b.name)
+
+
+def test_a_stacked_axis_comes_down_until_its_start_part_clears_the_top_plate(site):
+    """The pad's axis is stacked 17 mm under the plate; the 15 mm lift's cam fitted there
+    pokes 2.5 mm into it, a start the annealer left only in some seeds (issue 5). The boom's
+    axis, belted x1/4 from it by 12 and 48 mm pulleys, comes down with it: alone, the pad's
+    axis would come too near it for that pair."""
+    toy, analysis = site
+    init = initialize(toy, np.random.default_rng(0))
+    before = {a.name: a.y for a in restack(reparent(axes_from(analysis), toy.box), analysis)}
+    after = {a.name: a.y for a in init.design.axes}
+    assert after["axis-2"] < before["axis-2"] - PLATE_GAP
+    assert any("axis-2" in w and "lowered" in w for w in init.warnings)
+    assert after["axis-4"] - after["axis-2"] == pytest.approx(before["axis-4"] - before["axis-2"])
+    assert after["axis-1"] == before["axis-1"]  # not stacked: the paper's half height
+    assert not any("no printable pulley" in w for w in init.warnings)  # exact ratios kept
+    planned = restack(reparent(axes_from(analysis), toy.box), analysis)
+    assert not _keeps_belts(planned, ("axis-2",), 6.0, 0, toy.box)
+    assert _keeps_belts(planned, ("axis-2", "axis-4"), 6.0, 0, toy.box)
+    plate = toy.box.max[1] - WALL
+    for p in (q for q in init.design.on_axis("axis-2") if q.drives is not None):
+        a = init.design.axis("axis-2")
+        kept = [x for x in p.part.placed_proxies(a.angles(toy.times), toy.box.max[1] - a.y)
+                if x.name not in THROUGH_TOP]
+        if kept:
+            assert proxy_aabbs(kept)[:, :, 1, 1].max() + a.y <= plate, p.name
 
 
 def _clashes(design, belt):
