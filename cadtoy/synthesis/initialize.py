@@ -439,13 +439,13 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
                     and needs_decomposition(sqrt_e, toy, handle.component)):
                 redo = handle.component
                 break
-            group = _belted(planned, axis.name, stacked)
-            drop = (_lowering(toy, fit.part, axis, len(drops.get((axis.name, group), ())))
-                    if axis.name in stacked else 0.0)
-            if drop and _keeps_belts(planned, group, drop, len(belt_warnings), toy.box):
-                drops.setdefault((axis.name, group), []).append(drop)
-                lowered = True  # fit every handle again on the lowered axis
-                break
+            if axis.name in stacked:
+                group = _belted(planned, axis.name, stacked)
+                drop = _lowering(toy, fit.part, axis, len(drops.get((axis.name, group), ())))
+                if drop and _keeps_belts(planned, group, drop, len(belt_warnings), toy.box):
+                    drops.setdefault((axis.name, group), []).append(drop)
+                    lowered = True  # again: the lowered axes' handles are fitted afresh
+                    break
             if not fit.feasible:
                 unfit.append(f"{handle.component}: the best part ({fit.part.TYPE}) breaks "
                              f"its constraints: {'; '.join(fit.violations)}")
