@@ -462,7 +462,8 @@ def initialize(toy: Toy, rng: np.random.Generator) -> Initial:
         warnings.append(f"{redo}: one part cannot make its motion, so it is decomposed into its "
                         "parent's motion and its own relative to the parent")
         toy = decompose(toy, redo).toy
-        fitted.clear()
+        fitted.clear()  # a new analysis: its axes start where it puts them
+        drops.clear()
     design = place_belts(Design(axes, tuple(parts) + transmission))
     warnings += belt_warnings
     for (name, group), mm in drops.items():
