@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+from collections import Counter
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -152,9 +153,7 @@ def _stacked(analysis: Analysis) -> set[str]:
     under construction-site's plate), which knows nothing of the parts, so `initialize` lowers
     one whose start part pokes into the top plate. (Every other axis is at half the box
     height, as paper 5.2 puts it; the annealer takes out what a start part of its pokes.)"""
-    count: dict[int, int] = {}
-    for a in analysis.axes:
-        count[a.cluster] = count.get(a.cluster, 0) + 1
+    count = Counter(a.cluster for a in analysis.axes)
     return {a.name for a in analysis.axes if count[a.cluster] > 1}
 
 

@@ -101,23 +101,22 @@ def test_a_stacked_axis_comes_down_until_its_start_part_clears_the_top_plate(sit
     axis would come too near it for that pair."""
     toy, analysis = site
     init = initialize(toy, np.random.default_rng(0))
-    before = {a.name: a.y for a in restack(reparent(axes_from(analysis), toy.box), analysis)}
+    planned = restack(reparent(axes_from(analysis), toy.box), analysis)
+    before = {a.name: a.y for a in planned}
     after = {a.name: a.y for a in init.design.axes}
     assert after["axis-2"] < before["axis-2"] - PLATE_GAP
     assert any("axis-2" in w and "lowered" in w for w in init.warnings)
     assert after["axis-4"] - after["axis-2"] == pytest.approx(before["axis-4"] - before["axis-2"])
     assert after["axis-1"] == before["axis-1"]  # not stacked: the paper's half height
     assert not any("no printable pulley" in w for w in init.warnings)  # exact ratios kept
-    planned = restack(reparent(axes_from(analysis), toy.box), analysis)
     assert not _keeps_belts(planned, ("axis-2",), 6.0, 0, toy.box)
     assert _keeps_belts(planned, ("axis-2", "axis-4"), 6.0, 0, toy.box)
     plate = toy.box.max[1] - WALL
-    for p in (q for q in init.design.on_axis("axis-2") if q.drives is not None):
-        a = init.design.axis("axis-2")
-        kept = [x for x in p.part.placed_proxies(a.angles(toy.times), toy.box.max[1] - a.y)
-                if x.name not in THROUGH_TOP]
-        if kept:
-            assert proxy_aabbs(kept)[:, :, 1, 1].max() + a.y <= plate, p.name
+    a = init.design.axis("axis-2")
+    pad = next(q for q in init.design.on_axis("axis-2") if q.drives == "pad")
+    kept = [x for x in pad.part.placed_proxies(a.angles(toy.times), toy.box.max[1] - a.y)
+            if x.name not in THROUGH_TOP]
+    assert kept and proxy_aabbs(kept)[:, :, 1, 1].max() + a.y <= plate
 
 
 def _clashes(design, belt):
