@@ -10,7 +10,7 @@ known before its chain is solved (chains are ordered parents first), so a decomp
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -58,7 +58,7 @@ class FeatureChain:
     scale: float
     target_values: np.ndarray
 
-    @property
+    @cached_property
     def name(self) -> str:
         return "+".join(h.component for h in self.handles)
 

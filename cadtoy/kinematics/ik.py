@@ -139,7 +139,7 @@ def solve_chain(
     motions = chain.forward(q)
     residuals = _residuals(pairs, motions)
     for handle, r in zip(chain.handles, residuals.T, strict=True):
-        bad = np.flatnonzero(r > tol)
+        bad = (r > tol).nonzero()[0]
         if bad.size:
             problems.append(Infeasibility(int(bad[0]), handle.component, "unreachable",
                                           float(r[bad[0]]), tol))
@@ -148,7 +148,7 @@ def solve_chain(
             continue
         lo, hi = joint.limits
         slack = limit_slack(joint.type, tol, chain.scale)
-        bad = np.flatnonzero((q[:, i] < lo - slack) | (q[:, i] > hi + slack))
+        bad = ((q[:, i] < lo - slack) | (q[:, i] > hi + slack)).nonzero()[0]
         if bad.size:
             v = float(q[bad[0], i])
             problems.append(Infeasibility(int(bad[0]), name, "limit", v, lo if v < lo else hi))
@@ -187,7 +187,7 @@ def _closed_form(chain, pairs, start, tol, problems) -> np.ndarray:
     a = joint.axis
     if joint.type == "slider":
         w, local = _points(pairs)
-        return (((goal - local) @ a) @ w / w.sum())[:, None]
+        return (((goal - local) @ a) @ w / np.add.reduce(w))[:, None]
     if all(h.connection == "rigid" for h in chain.handles):  # the points are the corners
         w, q_perp, turn, spread = _corner_arms(chain)
     else:
@@ -254,7 +254,8 @@ def _residuals(pairs: list[_Pairs], motions: list[RigidMotion]) -> np.ndarray:
             e = e[:, 0] - np.einsum("ni,ni->n", e[:, 0], d)[:, None] * d
             out.append(np.linalg.norm(e, axis=1))
         else:
-            out.append(np.sqrt((e**2).sum(2).sum(1) / e.shape[1]))  # .mean(1), without its overhead
+            # .mean(1), without its overhead (nor that of the sums' wrappers)
+            out.append(np.sqrt(np.add.reduce(np.add.reduce(e**2, 2), 1) / e.shape[1]))
     return out[0][:, None].copy() if len(out) == 1 else np.column_stack(out)
 
 

@@ -199,9 +199,16 @@ class Part:
         return new
 
     def batch(self, V: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """Parameters as (B, 1) arrays: rows of ``V`` (B, P), or this part's own values (B = 1)."""
+        """Parameters as (B, 1) arrays: rows of ``V`` (B, P), or this part's own values (B = 1,
+        one read-only dict per part: do not change it)."""
         if V is None:
-            V = self.vector()[None]
+            return self._batch
+        return dict(zip(self.names(), V.T[:, :, None], strict=True))
+
+    @cached_property
+    def _batch(self) -> dict[str, np.ndarray]:
+        V = self.vector()[None]
+        V.setflags(write=False)
         return dict(zip(self.names(), V.T[:, :, None], strict=True))
 
     # --- kinematics -----------------------------------------------------------------------
@@ -226,9 +233,14 @@ class Part:
         return R[0]
 
     def pose(self, theta) -> np.ndarray:
-        """(N, 3, 3) rotation of the output link relative to its orientation at ``theta[0]``."""
-        R = self.orientation(theta)
-        return R @ R[0].T
+        """(N, 3, 3) rotation of the output link relative to its orientation at ``theta[0]``:
+        ``R @ R[0].T`` of `orientation`'s R, which for an output that only translates is R
+        itself (identities), returned without the product."""
+        theta = np.asarray(theta, float)
+        R = self._rotations(self.batch(), theta)
+        if R is None:
+            return np.broadcast_to(np.eye(3), (len(theta), 3, 3)).copy()
+        return R[0] @ R[0, 0].T
 
     # --- feasibility ----------------------------------------------------------------------
     def _margins(self, p: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

@@ -92,10 +92,10 @@ class DoubleCam(Cam):
         out = {
             "hub1": axle_distance(p["a1"], p["b1"], p["e1"])[:, 0] - FAB.hub,
             "hub2": axle_distance(p["a2"], p["b2"], p["e2"])[:, 0] - FAB.hub,
-            "rise1": lead.max(1) - MIN_RISE,
-            "rise2": -lead.min(1) - MIN_RISE,
-            "arc1": (h1 >= h2).sum(1) / len(GRID) * 360 - MIN_ARC,
-            "arc2": (h2 > h1).sum(1) / len(GRID) * 360 - MIN_ARC,
+            "rise1": np.maximum.reduce(lead, 1) - MIN_RISE,
+            "rise2": -np.minimum.reduce(lead, 1) - MIN_RISE,
+            "arc1": np.add.reduce(h1 >= h2, 1) / len(GRID) * 360 - MIN_ARC,
+            "arc2": np.add.reduce(h2 > h1, 1) / len(GRID) * 360 - MIN_ARC,
         }
         out.update(self._follower_margins(p))
         return out

@@ -228,7 +228,9 @@ def prism_x(name: str, polygon: np.ndarray, thickness: float, angles: np.ndarray
     by the consumer) of ``thickness`` along x, turned by ``angles`` (N,) about the x axis."""
     v = len(polygon)
     half = thickness / 2
-    verts = np.vstack([np.column_stack([np.full(v, x), polygon]) for x in (-half, half)])
+    verts = np.empty((2 * v, 3))  # the polygon at x = -half, then at x = half
+    verts[:v, 0], verts[v:, 0] = -half, half
+    verts[:v, 1:] = verts[v:, 1:] = polygon
     return Proxy(name, "convex", (), rot_x(angles), np.zeros((len(angles), 3)), verts)
 
 

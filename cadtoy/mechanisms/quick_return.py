@@ -116,15 +116,16 @@ class QuickReturn(Part):
         out = np.empty(shape + (3,))
         out[..., 0] = p["ox"]
         d = p["d"]
+        # the last sum of each coordinate written in place (the refits' inner loop)
         if self.follower == "lever_tip":
             ang = np.arctan2(-s, -c) + psi + p["arm_angle"]
-            out[..., 1] = d * c + p["arm"] * np.cos(ang)
-            out[..., 2] = d * s + p["arm"] * np.sin(ang)
+            np.add(d * c, p["arm"] * np.cos(ang), out=out[..., 1])
+            np.add(d * s, p["arm"] * np.sin(ang), out=out[..., 2])
         else:  # P + (guide + ext) a + (lat + guide tan psi) v
             g = p["guide"] + p["ext"]
             t = p["lat"] + p["guide"] * (np.tan(psi) if tan is None else tan)
-            out[..., 1] = d * c - g * c + t * s
-            out[..., 2] = d * s - g * s - t * c
+            np.add(d * c - g * c, t * s, out=out[..., 1])
+            np.subtract(d * s - g * s, t * c, out=out[..., 2])
         return out
 
     def _rotations(self, p, theta):

@@ -123,7 +123,7 @@ class Region:
 
     def contains(self, p: np.ndarray, tol: float = 1e-6) -> bool:
         local = self.axes @ (np.asarray(p, float) - self.center)
-        return bool(np.all(np.abs(local) <= self.half + tol))
+        return bool(np.logical_and.reduce(np.abs(local) <= self.half + tol, None))
 
 
 @dataclass(frozen=True, eq=False)

@@ -6,14 +6,16 @@ every 300 iterations; moves 0.7 shape / 0.2 layout / 0.1 topology; a type change
 per-part adaptive Gaussians from the best 30% every 300 iterations. Collision-freedom and IK
 feasibility are hard constraints; a start that violates them is first driven out of violation
 by the soft term (states compared by (IK problems, collision depth) first). The search tests
-collisions on a subset of frames (``Evaluator.stride``); the result is the latest best state
-that is collision-free on every frame.
+collisions on a subset of frames (``Evaluator.stride``); the result is tested on every frame
+(`_checked`): when the latest best collides between the search's frames, a short search on every
+frame from it competes with the latest earlier best that does not.
 """
 
 from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
+from itertools import islice
 
 import numpy as np
 
@@ -28,6 +30,8 @@ MOVE_ODDS = (0.7, 0.2, 0.1)
 _MOVE_CDF = np.cumsum(MOVE_ODDS) / sum(MOVE_ODDS)
 DELAYED = 150
 DELAYED_BATCH = 15
+REPAIR = 150  # iterations of the search on every frame from a best that collides between frames
+WALK_BACK = 16  # earlier bests tested on every frame before the repair is tried
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,19 +129,33 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
         if progress is not None:
             progress.show(i + 1, T, best.terms.total)
     if evaluator.stride > 1:
-        best = _checked(evaluator, bests, best)
+        best, more = _checked(evaluator, proposals, bests, best, rng)
+        evaluations += more
     stop = "iterations done" if best.feasible else "no feasible state found"
     return AnnealResult(best, iterations, evaluations, accepted, history, stop)
 
 
-def _checked(evaluator: Evaluator, bests: list[Evaluation], best: Evaluation) -> Evaluation:
-    """The latest of ``bests`` that is still feasible with its collisions tested on every
-    frame (the search tests a subset), or ``best`` so tested when none is."""
-    for e in reversed(bests):
-        full = evaluator.rescored(e)
-        if full.feasible:
-            return full
-    return evaluator.rescored(best)
+def _checked(evaluator: Evaluator, proposals: Proposals, bests: list[Evaluation],
+             best: Evaluation, rng: np.random.Generator) -> tuple[Evaluation, int]:
+    """``best`` with its collisions tested on every frame (the search tests a subset), and the
+    evaluations this took beyond the rescorings. When it collides between the search's frames,
+    the cheaper of two feasible states wins: the latest earlier best that does not collide (the
+    last ``WALK_BACK`` tried first), and the best of ``REPAIR`` iterations of the search on
+    every frame from it (driven out of the collision by the soft term first); failing both, the
+    walk goes on through the older bests. Without a feasible best it is ``best`` so tested."""
+    if not bests:
+        return evaluator.rescored(best), 0
+    latest = evaluator.rescored(bests[-1])
+    if latest.feasible:
+        return latest, 0
+    older = (evaluator.rescored(e) for e in reversed(bests[:-1]))
+    earlier = next((e for e in islice(older, WALK_BACK) if e.feasible), None)
+    exact = Evaluator(evaluator.toy, evaluator.initial_axes, evaluator.ignored)
+    repair = anneal(exact, proposals, bests[-1].design, REPAIR, rng)
+    found = [e for e in (earlier, repair.best) if e is not None and e.feasible]
+    if not found:
+        found = [next((e for e in older if e.feasible), latest)]
+    return min(found, key=lambda e: e.terms.total), repair.evaluations
 
 
 def _type_change(proposals: Proposals, design: Design, rng: np.random.Generator

@@ -45,6 +45,7 @@ class Body:
     _objects: dict = field(default_factory=dict)
     skip: frozenset[str] = frozenset()
     fixed: bool = False
+    _kept: dict = field(default_factory=dict)  # `kept` by skip set
     bounds: np.ndarray = field(init=False)  # (P, N, 2, 3) world AABB per proxy and frame
     _transforms: dict = field(init=False, default_factory=dict)
 
@@ -60,7 +61,8 @@ class Body:
 
     def moved(self, offset: np.ndarray) -> Body:
         """The same part at another ``offset``, sharing the proxies, bounds and fcl objects."""
-        return Body(self.proxies, offset, self.local, self._objects, self.skip, self.fixed)
+        return Body(self.proxies, offset, self.local, self._objects, self.skip, self.fixed,
+                    self._kept)
 
     def object(self, i: int):
         """The fcl object of proxy ``i``, built the first time a proxy's bounds meet another's
@@ -68,6 +70,13 @@ class Body:
         if i not in self._objects:
             self._objects[i] = fcl.CollisionObject(_geometry(self.proxies[i]))
         return self._objects[i]
+
+    def kept(self, skip: frozenset[str]) -> np.ndarray:
+        """(P,) bool: the proxies not named in ``skip`` (another body's; cached per set)."""
+        out = self._kept.get(skip)
+        if out is None:
+            out = self._kept[skip] = np.array([p.name not in skip for p in self.proxies])
+        return out
 
     def transform(self, i: int, j: int) -> fcl.Transform:
         """The world pose of proxy ``i`` at frame ``j`` (cached; a static proxy has one)."""
@@ -80,12 +89,18 @@ class Body:
     @cached_property
     def swept(self) -> np.ndarray:
         """(2, 3) AABB over every proxy and frame, world, mm."""
-        return np.array([self.bounds[:, :, 0].min((0, 1)), self.bounds[:, :, 1].max((0, 1))])
+        out = np.empty((2, 3))
+        np.minimum.reduce(self.bounds[:, :, 0], (0, 1), out=out[0])
+        np.maximum.reduce(self.bounds[:, :, 1], (0, 1), out=out[1])
+        return out
 
     @cached_property
     def proxy_swept(self) -> np.ndarray:
         """(P, 2, 3) each proxy's AABB over every frame, world, mm."""
-        return np.stack([self.bounds[:, :, 0].min(1), self.bounds[:, :, 1].max(1)], axis=1)
+        out = np.empty((len(self.bounds), 2, 3))
+        np.minimum.reduce(self.bounds[:, :, 0], 1, out=out[:, 0])
+        np.maximum.reduce(self.bounds[:, :, 1], 1, out=out[:, 1])
+        return out
 
     @cached_property
     def swept_floats(self) -> tuple[float, ...]:
@@ -128,7 +143,8 @@ def proxy_aabbs(proxies: list[Proxy]) -> np.ndarray:
 
 def _overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """AABBs (..., 2, 3) -> (...) bool overlap."""
-    return ((a[..., 0, :] < b[..., 1, :]) & (b[..., 0, :] < a[..., 1, :])).all(-1)
+    return np.logical_and.reduce((a[..., 0, :] < b[..., 1, :]) & (b[..., 0, :] < a[..., 1, :]),
+                                 -1)
 
 
 def pair_depth(a: Body, b: Body) -> float:
@@ -138,12 +154,10 @@ def pair_depth(a: Body, b: Body) -> float:
         return 0.0
     near = _overlap(a.proxy_swept[:, None], b.proxy_swept[None])  # (P, Q) proxies that may meet
     if a.skip or b.skip:
-        keep_a = np.array([p.name not in b.skip for p in a.proxies])
-        keep_b = np.array([p.name not in a.skip for p in b.proxies])
-        near &= keep_a[:, None] & keep_b[None, :]
+        near &= a.kept(b.skip)[:, None] & b.kept(a.skip)[None, :]
     total = 0.0
-    for i, k in zip(*np.nonzero(near), strict=True):
-        frames = np.flatnonzero(_overlap(a.bounds[i], b.bounds[k]))  # the frames they may meet
+    for i, k in zip(*near.nonzero(), strict=True):
+        frames = _overlap(a.bounds[i], b.bounds[k]).nonzero()[0]  # the frames they may meet
         if not len(frames):
             continue
         oa, ob = a.object(i), b.object(k)
@@ -184,11 +198,10 @@ class CollisionWorld:
         ``fixed`` bodies are not tested)."""
         skip = self.ignored | also_ignored
         names = sorted(self.bodies)
+        loose = [n for n in names if not self.bodies[n].fixed]
         for i, a in enumerate(names):
-            fixed = self.bodies[a].fixed
-            for b in names[i + 1:]:
-                if fixed and self.bodies[b].fixed:
-                    continue
+            # the names after a (in order), only the bodies not fixed when a is
+            for b in [n for n in loose if n > a] if self.bodies[a].fixed else names[i + 1:]:
                 key = (a, b)
                 if key not in skip and key not in self._depth:
                     self._depth[key] = pair_depth(self.bodies[a], self.bodies[b])

@@ -55,7 +55,7 @@ def handle_motion_cost(handle_sim: np.ndarray, handle_target: np.ndarray) -> flo
     """One handle's share of Eq. 5: ``handle_*`` (N, 3) its initial point carried by the
     simulated and the target motion."""
     d = handle_sim - handle_target
-    return W_P * float(np.sum(d * d))
+    return W_P * float(np.add.reduce(d * d, None))
 
 
 def component_motion_cost(t_sim: np.ndarray, t_target: np.ndarray, R_sim: np.ndarray,
@@ -63,9 +63,10 @@ def component_motion_cost(t_sim: np.ndarray, t_target: np.ndarray, R_sim: np.nda
     """One component's share of Eq. 5: ``t_*`` (N, 3) translations, ``R_*`` (N, 3, 3) rotations.
     `motion_cost` is the sum of these shares and of `handle_motion_cost` (up to rounding)."""
     d = t_sim - t_target
-    cos = np.clip(((R_sim * R_target).sum((1, 2)) - 1.0) / 2.0, -1.0, 1.0)
+    cos = np.minimum(np.maximum((np.add.reduce(R_sim * R_target, (1, 2)) - 1.0) / 2.0, -1.0),
+                     1.0)  # np.clip's floats, without its Python wrappers (the inner loop)
     half = np.arccos(cos) / 2.0
-    return float(np.sum(d * d)) + float(np.sum(half * half))
+    return float(np.add.reduce(d * d, None)) + float(np.add.reduce(half * half))
 
 
 def sigmoid(d: float) -> float:
@@ -98,8 +99,8 @@ def _sum(values: list[float]) -> float:
 def layout_cost(axis_shift: np.ndarray, per_axis: float, handle_shift: np.ndarray) -> float:
     """Eq. 6: ``axis_shift`` (n, 2) yz moves of the axes from their initial place, ``per_axis``
     the summed `axis_layout_cost`, ``handle_shift`` (H, 3) handle moves on their components."""
-    return (W_LAYOUT[0] * float(np.sum(axis_shift ** 2)) + per_axis
-            + W_LAYOUT[3] * float(np.sum(handle_shift ** 2)))
+    return (W_LAYOUT[0] * float(np.add.reduce(axis_shift ** 2, None)) + per_axis
+            + W_LAYOUT[3] * float(np.add.reduce(handle_shift ** 2, None)))
 
 
 def topology_cost(part_types: list[str]) -> float:

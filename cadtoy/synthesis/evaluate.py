@@ -3,6 +3,7 @@ of paper 5.3 and the collisions. Results of parts that did not change are reused
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,7 +35,7 @@ AXLE_D, SMALL_AXLE_D = 6.0, 4.0  # mm, cadtoy/cad/build.py: 4 where a 12 mm pull
 THROUGH_TOP = frozenset({"rod", "link", "link0", "link1", "link2", "arm", "peg", "pin",
                          "turntable", "shaft"} | {f"shaft_{i}" for i in range(8)})
 AXIS_TOL = 0.5  # mm a decomposed handle may sit off its parent's hinge axis
-SEARCH_FRAMES = 12  # the search tests collisions on 12 to 23 frames (all of a shorter cycle)
+SEARCH_FRAMES = 12  # frames a turn of the fastest axis the search tests collisions on, at least
 SHARES_KEPT = 4  # objects per key whose measures `Evaluator._share` remembers
 UNSCORED = cost.CostTerms(np.inf, np.inf, np.inf)  # a design that breaks a hard constraint
 
@@ -149,6 +150,18 @@ def thin_pegged(toy: Toy) -> set[str]:
     return out
 
 
+def search_stride(frames: int, design: Design) -> int:
+    """Every how many of ``frames`` the search tests collisions: on ``SEARCH_FRAMES`` to twice
+    that a turn of the fastest axis turning a part whose proxies move (a gear is the same solid
+    on every frame), on every frame of a shorter cycle. (Per cycle, not per turn, a cam on an
+    axis turning 4 times was seen 3 times a turn and poked through the top plate between.)"""
+    probe = np.array([0.0, 1.0])
+    turns = max((math.ceil(a.turns) for a in design.axes
+                 if any(not all(x.static for x in p.part.proxies(probe))
+                        for p in design.on_axis(a.name))), default=1)
+    return max(1, frames // (SEARCH_FRAMES * turns))
+
+
 def feature_bodies(toy: Toy, stride: int = 1) -> dict[str, Body]:
     """Every feature component as the convex hull of its shape on its target motion, on every
     ``stride``-th frame, by body name (``FEATURE`` + component); and each `thin_pegged`
@@ -250,6 +263,7 @@ class Evaluator:
         self.delta = 0.01 * toy.box.diagonal
         self.region_tol = 0.01 * toy.box.diagonal  # regions are grown by 1% of the diagonal
         self.initial_axes = initial_axes
+        self._initial_yz = {k: tuple(v.tolist()) for k, v in initial_axes.items()}  # floats
         self.ignored = ignored_pairs
         self.handles = {h.component: h for h in toy.handles}
         self.p_star = {h.component: h.point for h in toy.handles}
@@ -262,6 +276,7 @@ class Evaluator:
         self.features = feature_bodies(toy, stride)
         self.full_features = self.features if stride == 1 else feature_bodies(toy)
         self._supports: dict[tuple, Body] = {}
+        self._untested: dict[tuple, frozenset] = {}  # `untested_pairs` by the parts' roles
         self.t_target = np.stack([c.motion.t for c in toy.components])
         self.R_target = np.stack([c.motion.R for c in toy.components])
         self._theta: dict[tuple, np.ndarray] = {}
@@ -286,12 +301,29 @@ class Evaluator:
                          if pegs.get(comp) != p.name)
         return frozenset(pairs)
 
+    def untested_pairs(self, design: Design) -> frozenset[tuple[str, str]]:
+        """The pairs whose collisions are not tested beyond ``self.ignored``: merged gear
+        systems, `ignored_pairs`, `feature_pairs` and `static_pairs`, found once for the names,
+        types, followers, driven components, axes and shares of the parts (all they read)."""
+        key = tuple((p.name, p.type, p.part.follower, p.drives, p.axis, p.to_axis, p.shares)
+                    for p in design.parts)
+        pairs = self._untested.get(key)
+        if pairs is None:
+            if len(self._untested) > 1024:
+                self._untested.clear()
+            pairs = self._untested[key] = (design.merged_pairs | ignored_pairs(self.toy, design)
+                                           | self.feature_pairs(design) | static_pairs(design))
+        return pairs
+
     def theta(self, design: Design, axis: str) -> np.ndarray:
+        """(N,) the axis' angles, rad: one array per axis name and turns (keyed by the turns'
+        integers: a Fraction's hash is slow Python)."""
         a = design.axis(axis)
-        key = (a.name, a.turns)
-        if key not in self._theta:
-            self._theta[key] = a.angles(self.times)
-        return self._theta[key]
+        key = (a.name, a.turns.numerator, a.turns.denominator)
+        theta = self._theta.get(key)
+        if theta is None:
+            theta = self._theta[key] = a.angles(self.times)
+        return theta
 
     def handle_motion(self, design: Design, p: PlacedPart) -> HandleMotion:
         """The motion the part gives its handle: world, or the parent's frame-0 coordinates for a
@@ -326,9 +358,7 @@ class Evaluator:
         for p in e.design.parts:
             world.set(p.name, self.body(e.design, p, stride=1))
         self.place_supports(e.design, world, self.toy.frames)
-        depths = world.depths(e.design.merged_pairs | ignored_pairs(self.toy, e.design)
-                              | self.feature_pairs(e.design)
-                              | static_pairs(e.design))
+        depths = world.depths(self.untested_pairs(e.design))
         terms = self.terms(e.design, e.sim, e.motions, depths, world)
         return Evaluation(e.design, e.motions, e.sim, terms, depths, world, e.problems, e.excess)
 
@@ -387,9 +417,7 @@ class Evaluator:
             if p.name not in same:
                 world.set(p.name, self.body(design, p, previous))
         self.place_supports(design, world, self.n_search)
-        depths = world.depths(design.merged_pairs | ignored_pairs(self.toy, design)
-                              | self.feature_pairs(design)
-                              | static_pairs(design))
+        depths = world.depths(self.untested_pairs(design))
         terms = self.terms(design, sim, motions, depths, world)
         return Evaluation(design, motions, sim, terms, depths, world, tuple(problems), excess)
 
@@ -496,7 +524,8 @@ class Evaluator:
     def terms(self, design: Design, sim: Simulation | None, motions: dict[str, HandleMotion],
               depths: dict, world: CollisionWorld) -> cost.CostTerms:
         motion = float("inf") if sim is None else self.motion_cost(sim)
-        shift = np.array([a.position - self.initial_axes[a.name] for a in design.axes])
+        shift = np.array([(a.y - self._initial_yz[a.name][0], a.z - self._initial_yz[a.name][1])
+                          for a in design.axes])  # the differences of `AxisState.position`s
         per_axis = 0.0
         for a in design.axes:
             on = design.on_axis(a.name)

@@ -8,6 +8,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.linalg import _umath_linalg
 
 from cadtoy.mechanisms.base import Part
 from cadtoy.mechanisms.fitting import CANDIDATES, candidates_for, fit_part
@@ -29,6 +30,9 @@ REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
 LM_TRIES = 4  # dampings tried at once in one Levenberg-Marquardt step
 _POWERS = 4.0 ** np.arange(LM_TRIES)  # the dampings of one step, times lambda
 _TRIALS = np.ones((LM_TRIES, 1, 1))  # A times this: one copy of A per trial
+# np.linalg.solve's gufunc without its checks and error-state context, a third of a refit's
+# own time (numpy is pinned; the systems are positive definite, and a NaN ends the refit)
+_solve = _umath_linalg.solve
 
 
 def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np.ndarray,
@@ -76,7 +80,8 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
         lams = lam * _POWERS
         M = A * _TRIALS  # A + lambda (diag(A) + 1e-9 I), per trial
         M.reshape(LM_TRIES, n * n)[:, diagonal] += lams[:, None] * (A.ravel()[diagonal] + 1e-9)
-        X = np.minimum(np.maximum(x + np.linalg.solve(M, -(JT @ r)[:, None])[..., 0], lo), hi)
+        dx = _solve(M, -(JT @ r)[:, None], signature="dd->d")[..., 0]
+        X = np.minimum(np.maximum(x + dx, lo), hi)
         W = np.empty((LM_TRIES, len(v)))
         W[:] = v
         W[:, free] = X
@@ -88,7 +93,7 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
             R[0] = H[0] - goal
         else:
             R = handles(W) - goal
-        E = (R * R).sum(1).tolist()
+        E = np.add.reduce(R * R, 1).tolist()
         k = next((j for j, e in enumerate(E) if e < err), None)
         if k is None:
             break
@@ -173,7 +178,7 @@ class Proposals:
         if p.drives in self.slot_targets:
             return self.slot_targets[p.drives] - offset
         a = design.axis(p.axis)
-        key = (id(p.part), p.drives, a.turns, offset.tobytes())
+        key = (id(p.part), p.drives, a.turns.numerator, a.turns.denominator, offset.tobytes())
         hit = self._targets.get(key)
         if hit is not None and hit[0] is p.part:  # a rejected move leaves the part as it was
             return hit[1]
@@ -198,7 +203,7 @@ class Proposals:
         i = int(self.rng.integers(len(names)))
         sigma = self.sigma[_key(p)] if _key(p) in self.sigma else self.default_sigma(part)
         v = part.vector()
-        v[i] = float(np.clip(v[i] + self.rng.normal(0.0, sigma[i]), specs[i].lo, specs[i].hi))
+        v[i] = min(max(float(v[i]) + self.rng.normal(0.0, sigma[i]), specs[i].lo), specs[i].hi)
         new = part.with_vector(v)
         slotted = p.drives is not None and self._connection(p) == "slotted"
         if refit and self.constrained and p.drives is not None and not slotted:

@@ -16,7 +16,7 @@ from cadtoy.spec.model import Toy
 from cadtoy.synthesis import mechanism_file
 from cadtoy.synthesis.anneal import AnnealResult, Progress, anneal
 from cadtoy.synthesis.design import Design
-from cadtoy.synthesis.evaluate import SEARCH_FRAMES, Evaluation, Evaluator
+from cadtoy.synthesis.evaluate import Evaluation, Evaluator, search_stride
 from cadtoy.synthesis.initialize import Initial, initialize, keep_previous
 from cadtoy.synthesis.moves import Proposals
 from cadtoy.synthesis.outputs import atomic_folder, write_json, write_motion_csv
@@ -52,7 +52,7 @@ def synthesize(toy: Toy, seed: int, iterations: int, *, constrained: bool = True
         init = keep_previous(init, previous, KEEP_TOLERANCE * init.toy.box.diagonal)
     toy = init.toy
     evaluator = Evaluator(toy, {a.name: a.position for a in init.design.axes},
-                          stride=max(1, toy.frames // SEARCH_FRAMES))
+                          stride=search_stride(toy.frames, init.design))
     slots = {c: t for c, t in init.targets.items()
              if next(h for h in toy.handles if h.component == c).connection == "slotted"}
     proposals = Proposals(toy, init.categories, slots, rng, constrained=constrained)
