@@ -242,6 +242,12 @@ class Part:
             return np.broadcast_to(np.eye(3), (len(theta), 3, 3)).copy()
         return R[0] @ R[0, 0].T
 
+    def shifted(self, dy: float, dz: float) -> Self | None:
+        """The same motion moved by (``dy``, ``dz``) mm in the local yz: the part refitted
+        exactly to a mount moved the other way, when parameters that only offset the handle do
+        that; None when none do (the caller refits)."""
+        return None
+
     # --- feasibility ----------------------------------------------------------------------
     def _margins(self, p: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """Margin name -> (B,) values, >= 0 when satisfied (mm, or degrees for angles)."""

@@ -18,7 +18,7 @@ initialise fitting. The followers, all driven in the cam plane x = 0 (see docs/m
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from functools import cache, cached_property
 from typing import ClassVar
@@ -215,6 +215,13 @@ class Cam(Part):
         if f == "rocker_x":
             return px.rot_x(self._rocker_angle(p, theta + p["phase"]))
         return None
+
+    def shifted(self, dy, dz):
+        """A translating follower's handle (ox, rod + lift, oz): ``rod`` and ``oz`` take the
+        move."""
+        if self.follower not in ("translating_flat", "translating_roller"):
+            return None
+        return replace(self, rod=self.rod + dy, oz=self.oz + dz)
 
     # --- feasibility ----------------------------------------------------------------------
     FOLLOWER_MESSAGES: ClassVar[dict[str, str]] = {

@@ -202,6 +202,15 @@ class QuickReturn(Part):
             return min(0.0, min(ends)) - half, max(d + r, max(ends)) + half
         return -half, d + r + slot_w / 2 + L.wall + 2.0 + half
 
+    def shifted(self, dy, dz):
+        """The slider's handle P + (guide + ext) a + (lat + guide tan psi) v: ``ext`` and
+        ``lat`` take the move's components along a and v (the lever tip has no such terms)."""
+        if self.follower != "slider_z":
+            return None
+        _, a, v, _, _ = self._guide_geometry()
+        return dataclasses.replace(self, ext=self.ext + float(dy * a[0] + dz * a[1]),
+                                   lat=self.lat + float(dy * v[0] + dz * v[1]))
+
     def _guide_geometry(self):
         """(P, a, v, centre, stroke) (2,), (2,), (2,), (2,), mm: the pivot, the lever's axis
         direction toward the crank, the guide's direction, the guide's centre and the

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from functools import cache
 
 import numpy as np
 from numpy.linalg import _umath_linalg
@@ -49,14 +50,14 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
     search's path; over seeds 0-7 of the paper's toys the results were as feasible and as
     costly as without it, and lazy-drawer-3 took 19% fewer instructions.)"""
     v = part.vector()
-    free = np.array([i for i in range(len(v)) if i != fixed])
+    free, rows = _free(len(v), fixed)
     n = len(free)
     if n == 0:
         return part
     x = v[free]  # the free values of v
     h = 1e-6 * np.maximum(1.0, np.abs(x))[:, None]
     bump = np.zeros((n + 1, len(v)))
-    bump[np.arange(1, n + 1), free] = h[:, 0]
+    bump[rows, free] = h[:, 0]
     goal = target.ravel()
     lo, hi = lo[free], hi[free]
     diagonal = slice(None, None, n + 1)
@@ -103,6 +104,16 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
         if last:
             JT = jacobian_t(H if k == 0 else handles(W[k] + bump))
     return part.with_vector(v)
+
+
+@cache
+def _free(size: int, fixed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(n,) indices of a vector of ``size`` values but ``fixed``, and (n,) 1 .. n: the rows
+    of their forward-difference bumps (read-only)."""
+    free = np.array([i for i in range(size) if i != fixed], dtype=np.intp)
+    rows = np.arange(1, len(free) + 1)
+    free.flags.writeable = rows.flags.writeable = False
+    return free, rows
 
 
 def rebelt(design: Design, axis: str, room: tuple[float, float]) -> Design | None:
@@ -312,9 +323,11 @@ class Proposals:
 
     def follow(self, old: Design, new: Design, axis: str) -> Design:
         """After ``axis`` moved (``old`` -> ``new``), refit every part on it that drives a
-        handle (not a slotted one) so its handle keeps its old attachment point: all of its
-        parameters, a few Levenberg-Marquardt steps towards that point's target seen from the
-        new mount. A part whose refit breaks its own constraints keeps its shape."""
+        handle (not a slotted one) so its handle keeps its old attachment point: exactly when
+        the part's handle offsets take the move (`Part.shifted`: its motion stays the same in
+        the world), else all of its parameters, a few Levenberg-Marquardt steps towards that
+        point's target seen from the new mount. A part whose refit breaks its own
+        constraints keeps its shape."""
         if not self.constrained:
             return new
         theta = new.axis(axis).angles(self.toy.times)
@@ -323,11 +336,15 @@ class Proposals:
             if p.axis != axis or p.drives is None or self._connection(p) == "slotted" or (
                     not p.part.names()):
                 continue
-            target = self.target(old, old.part(p.name)) + old.offset(p) - new.offset(p)
-            lo, hi = self.bounds(p.part)
-            part = refine(p.part, -1, target[::step], theta[::step], lo, hi)
-            if not part.violations():
-                new = new.with_part(p.replace(part=part))
+            _, dy, dz = (old.offset(p) - new.offset(p)).tolist()
+            part = p.part.shifted(dy, dz)
+            if part is None or part.violations():
+                target = self.target(old, old.part(p.name)) + old.offset(p) - new.offset(p)
+                lo, hi = self.bounds(p.part)
+                part = refine(p.part, -1, target[::step], theta[::step], lo, hi)
+                if part.violations():
+                    continue
+            new = new.with_part(p.replace(part=part))
         return new
 
     # --- topology -------------------------------------------------------------------------

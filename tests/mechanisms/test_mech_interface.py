@@ -54,6 +54,22 @@ def test_pose_is_relative_to_the_first_frame(part):
     assert moves == (part.follower in ROTATING)
 
 
+SHIFTED = {("ellipse_cam", "translating_flat"), ("ellipse_cam", "translating_roller"),
+           ("snail_cam", "translating_roller"), ("double_cam", "translating_flat"),
+           ("quick_return", "slider_z")}
+
+
+def test_shifted_moves_the_motion_exactly(part):
+    """`shifted` exists for the followers whose handle offsets take a move of the mount, and
+    moves the handle's path by exactly that, its pose unchanged."""
+    moved = part.shifted(7.5, -4.25)
+    assert (moved is not None) == ((part.TYPE, part.follower) in SHIFTED)
+    if moved is not None:
+        np.testing.assert_allclose(moved.handle(THETA), part.handle(THETA) + [0.0, 7.5, -4.25],
+                                   atol=1e-9)
+        np.testing.assert_allclose(moved.pose(THETA), part.pose(THETA), atol=1e-12)
+
+
 def test_vector_specs_and_roundtrip(part):
     v = part.vector()
     names = part.names()
