@@ -19,7 +19,6 @@ from cadtoy.mechanisms.ellipse_cam import (
     fit_support,
     max_radius,
     support,
-    support_cs,
 )
 from cadtoy.mechanisms.followers import GRID, Cam, unit_circle
 
@@ -66,32 +65,50 @@ class DoubleCam(Cam):
                 ParamSpec("a2", lo, hi), ParamSpec("b2", lo, hi), ParamSpec("e2", 0.0, 0.25 * D),
                 ParamSpec("delta", -2 * np.pi, 2 * np.pi, "angle"), *self._follower_specs(box)]
 
+    @staticmethod
+    def _ellipses(p) -> np.ndarray:
+        """(3, 2 B, 1) semi-axes a, b and offset e of ellipse 1 (rows :B) and 2 (rows B:)."""
+        abe = np.concatenate((p["a1"], p["a2"], p["b1"], p["b2"], p["e1"], p["e2"]))
+        return abe.reshape(3, -1, 1)
+
     def _lobes(self, p, psi):
         """(2 B, N) supports of ellipse 1 (rows :B) and 2 (rows B:) at cam angles ``psi``
         (B or 1, N), both lobes in one pass."""
-        B = len(p["a1"])
-        ang = np.empty((2 * B, psi.shape[-1]))
+        abe = self._ellipses(p)
+        B = abe.shape[1] // 2
+        cs = np.empty((2, 2 * B, psi.shape[-1]))
+        ang = cs[1]
         ang[:B] = psi
         np.add(psi, p["delta"], out=ang[B:])
-        cat = np.concatenate
-        return support_cs(cat((p["a1"], p["a2"])), cat((p["b1"], p["b2"])),
-                          cat((p["e1"], p["e2"])), np.cos(ang), np.sin(ang))
+        np.cos(ang, out=cs[0])
+        np.sin(ang, out=ang)
+        return _supports(abe, cs)
 
     def _lift(self, p, psi):
-        h, B = self._lobes(p, psi), len(p["a1"])
+        h = self._lobes(p, psi)
+        B = len(h) // 2
         return np.maximum(h[:B], h[B:])
 
     def _r_max(self, p):
-        return np.maximum(max_radius(p["a1"], p["b1"], p["e1"]),
-                          max_radius(p["a2"], p["b2"], p["e2"]))[:, 0]
+        r = max_radius(*self._ellipses(p))
+        B = len(r) // 2
+        return np.maximum(r[:B], r[B:])[:, 0]
 
     def _margins(self, p):
-        h1 = support_cs(p["a1"], p["b1"], p["e1"], GRID_COS, GRID_SIN)
-        h2 = support(p["a2"], p["b2"], p["e2"], GRID + p["delta"])
+        abe = self._ellipses(p)
+        B = abe.shape[1] // 2
+        cs = np.empty((2, 2 * B, len(GRID)))  # ellipse 1 on the grid, 2 turned by delta
+        cs[0, :B], cs[1, :B] = GRID_COS, GRID_SIN
+        ang = np.add(GRID, p["delta"], out=cs[1, B:])
+        np.cos(ang, out=cs[0, B:])
+        np.sin(ang, out=ang)
+        h = _supports(abe, cs)
+        h1, h2 = h[:B], h[B:]
         lead = h1 - h2
+        hub = axle_distance(*abe)[:, 0] - FAB.hub
         out = {
-            "hub1": axle_distance(p["a1"], p["b1"], p["e1"])[:, 0] - FAB.hub,
-            "hub2": axle_distance(p["a2"], p["b2"], p["e2"])[:, 0] - FAB.hub,
+            "hub1": hub[:B],
+            "hub2": hub[B:],
             "rise1": np.maximum.reduce(lead, 1) - MIN_RISE,
             "rise2": -np.minimum.reduce(lead, 1) - MIN_RISE,
             "arc1": np.add.reduce(h1 >= h2, 1) / len(GRID) * 360 - MIN_ARC,
@@ -160,3 +177,16 @@ class DoubleCam(Cam):
                 break
             lobe2 = h2 > h1
         return [best] if best else []
+
+
+def _supports(abe: np.ndarray, cs: np.ndarray) -> np.ndarray:
+    """(2 B, N) supports of the ellipses ``abe`` (3, 2 B, 1) (see ``DoubleCam._ellipses``) in
+    the directions whose cosines and sines are ``cs`` (2, 2 B, N), which it overwrites:
+    ``ellipse_cam.support_cs``, both lobes in one pass."""
+    ec = abe[2] * cs[0]
+    cs *= abe[:2]
+    cs *= cs
+    h = np.add(cs[0], cs[1], out=cs[0])
+    np.sqrt(h, out=h)
+    h += ec
+    return h

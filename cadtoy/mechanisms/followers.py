@@ -63,6 +63,15 @@ def unit_circle(m: int) -> tuple[np.ndarray, np.ndarray]:
     return c, sn
 
 
+@cache
+def _grid_turns(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of -GRID, (120, m) each, read-only: the grid's turns as whole arrays for
+    m profile points (numpy multiplies them by a profile row faster than by a column)."""
+    c, s = (np.repeat(a[:, None], m, 1) for a in (_GRID_COS, _GRID_SIN))
+    c.flags.writeable = s.flags.writeable = False
+    return c, s
+
+
 def lever_elevation(dy, w, ball):
     """Elevation (rad) of a lever whose underside plane contains its pivot and rests on a ball of
     radius ``ball`` centred ``dy`` above the pivot height at horizontal distance ``w`` > 0:
@@ -193,8 +202,11 @@ class Cam(Part):
         psi = theta + p["phase"]
         f = self.follower
         if f in ("translating_flat", "translating_roller"):
-            y = p["rod"] + self._lift(p, psi)
-            return _columns(p["ox"], y, p["oz"], y.shape)
+            lift = self._lift(p, psi)
+            out = np.empty((*lift.shape, 3))
+            out[..., 0], out[..., 2] = p["ox"], p["oz"]
+            np.add(p["rod"], lift, out=out[..., 1])
+            return out
         if f == "helical":
             y = p["rod"] + self._lift(p, psi)
             chi = float(self.spin_ratio) * theta + p["spin_phase"]
@@ -323,8 +335,9 @@ class Cam(Part):
     @cached_property
     def _face_halfwidth(self) -> float:
         y, z = self.profile.T.copy()
-        height = _GRID_COS[:, None] * y
-        height -= _GRID_SIN[:, None] * z
+        c, s = _grid_turns(len(y))
+        height = c * y
+        height -= s * z
         i = height.argmax(1)
         return float(np.abs(_GRID_SIN * y[i] + _GRID_COS * z[i]).max())
 
@@ -342,24 +355,29 @@ class Cam(Part):
         out = [px.prism_x("cam", self.profile, FAB.plate, psi)]
         f = self.follower
         if f in ("translating_flat", "translating_roller", "helical"):
-            lift = self._lift(p, psi[None])[0]
-            y = lift + self.rod
-            foot, top = _columns(0.0, lift, 0.0, (n,)), _columns(0.0, y, 0.0, (n,))
+            # (n, 3) each, on the rod's axis: the contact, the rod's top, the fork's or foot's
+            # centre; then the handle
+            foot, top, mid, end = np.zeros((4, n, 3))
+            lift = foot[:, 1]
+            lift[:] = self._lift(p, psi[None])[0]
+            np.add(lift, self.rod, out=top[:, 1])
             if f == "translating_roller":
                 out.append(px.moving_cylinder("roller", foot, [1, 0, 0], self.roller, FAB.plate))
                 # the fork: cheeks beside the roller from below its pin (the largest pin's
                 # hole, 3.2 mm, plus 0.2) to above the roller
                 lo, hi = -1.8 - FORK_CHEEK, self.roller + FORK_GAP + FORK_CHEEK
                 size = (FAB.plate + 2 * (FORK_GAP + FORK_CHEEK), hi - lo, FAB.bar)
-                out.append(px.Proxy("fork", "box", size, px.rot_x(np.zeros(n)),
-                                    _columns(0.0, lift + (lo + hi) / 2, 0.0, (n,))))
+                np.add(lift, (lo + hi) / 2, out=mid[:, 1])
+                out.append(px.Proxy("fork", "box", size, px.rot_x(np.zeros(n)), mid))
             else:  # the round foot
-                out.append(px.moving_cylinder("face", _columns(0.0, lift + 1.5, 0.0, (n,)),
-                                              [0, 1, 0], self.foot_radius, 3.0))
+                np.add(lift, 1.5, out=mid[:, 1])
+                out.append(px.moving_cylinder("face", mid, [0, 1, 0], self.foot_radius, 3.0))
             out.append(px.segment_box("rod", foot, top, [1, 0, 0], FAB.bar, FAB.bar))
             # the handle: the rod's top moved out by (ox, oz), or on the helical's spin radius
-            end = (self._handles(p, theta)[0] if f == "helical"
-                   else _columns(self.ox, y, self.oz, (n,)))
+            if f == "helical":
+                end = self._handles(p, theta)[0]
+            else:
+                end[:, 0], end[:, 1], end[:, 2] = self.ox, top[:, 1], self.oz
             if np.abs(end - top).max() > FAB.bar:  # the arm, as the CAD pads it
                 out.append(px.segment_box("link", top, end, [0, 1, 0], FAB.bar, FAB.bar,
                                           FAB.bar / 2))

@@ -98,20 +98,23 @@ class SnailCam(Cam):
 
     def _margins(self, p):
         n = self.lobes
-        k = p["k"]
-        if len(k) > 1 and (k == k[0]).all():  # one profile shape (settling r0, roller)
+        # the curvature and pressure depend on the profile alone: computed once per distinct
+        # profile (settle's grid repeats each r0 over the rollers)
+        first, inv = _distinct_rows(p["r0"], p["h"], p["k"])
+        r0, h, k = p["r0"][first], p["h"][first], p["k"][first]
+        if len(k) > 1 and (k == k[0]).all():  # one profile shape (settling r0)
             k = k[:1]
         G, G1, G2 = sawtooth_derivs_cs(k, LOBE_COS, LOBE_SIN)
-        r = p["r0"] + p["h"] * G
-        r1, r2 = p["h"] * n * G1, p["h"] * n * n * G2
+        r = r0 + h * G
+        r1, r2 = h * n * G1, h * n * n * G2
         rr, qq = r * r, r1 * r1
         rho = (rr + qq) ** 1.5 / np.abs(rr + 2 * qq - r * r2)
         rise = np.degrees(np.arctan2(np.maximum(r1, 0), r))
         roller = p["roller"][:, 0]
         out = {
             "hub": p["r0"][:, 0] - roller - FAB.hub,
-            "curvature": rho.min(1) - 2.5 * roller,
-            "pressure": TRANSLATING_PRESSURE - rise.max(1),
+            "curvature": rho.min(1)[inv] - 2.5 * roller,
+            "pressure": TRANSLATING_PRESSURE - rise.max(1)[inv],
         }
         out.update(self._follower_margins(p))
         return out
@@ -173,6 +176,18 @@ class SnailCam(Cam):
             V[:, names.index("rod")] = self.rod + self.r0 - V[:, names.index("r0")]
         return V
 
+
+def _distinct_rows(*cols):
+    """Rows of the (B, 1) columns ``cols`` that differ bit for bit: the indices of one of each,
+    and each row's index among those (slices when B = 1)."""
+    if len(cols[0]) == 1:
+        return slice(None), slice(None)
+    rows = np.column_stack(cols)
+    key = rows.view(np.dtype((np.void, rows.itemsize * len(cols))))[:, 0]
+    _, first, inv = np.unique(key, return_index=True, return_inverse=True)
+    return first, inv
+
+
 def _linear_part(G, values, mode):
     """Least-squares h (and offset) of values = h G + offset (mode "offset") or h (G - 1/2)
     ("centred") over the last axis: (h, offset, mean squared residual)."""
@@ -192,14 +207,16 @@ def _refine(theta, values, mode, n, k, phi, iters: int = 8):
     step = 1e-6
 
     def resid(kk, pp):
+        """(R, N) residuals at the R rows of ``kk`` and ``pp`` (R, 1)."""
         G = sawtooth(kk, n * (theta + pp))
         h, off, _ = _linear_part(G, values, mode)
         base = off if mode == "offset" else -h / 2
-        return h * G + base - values
+        return h[:, None] * G + base[:, None] - values
 
     for _ in range(iters):
-        r = resid(k, phi)
-        J = np.column_stack([(resid(k + step, phi) - r) / step, (resid(k, phi + step) - r) / step])
+        # the residual and its steps in k and in phi, in one evaluation
+        r, rk, rp = resid(np.array([[k], [k + step], [k]]), np.array([[phi], [phi], [phi + step]]))
+        J = np.column_stack([(rk - r) / step, (rp - r) / step])
         dx, *_ = np.linalg.lstsq(J, -r, rcond=None)
         k, phi = float(np.clip(k + dx[0], *K_RANGE)), phi + dx[1]
         if np.abs(dx).max() < 1e-12:
