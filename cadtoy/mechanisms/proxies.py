@@ -121,7 +121,7 @@ _EYE = np.eye(3)
 _EYE.flags.writeable = False
 _A16 = np.linspace(0, 2 * np.pi, 16, endpoint=False)
 _RING = np.array([np.cos(_A16), np.sin(_A16)])  # (2, 16) unit 16-gon, a cylinder's ring
-_COS16 = np.cos(np.pi / 16)  # the 16-gon's inner radius over its outer one
+_COS16 = float(np.cos(np.pi / 16))  # the 16-gon's inner radius over its outer one
 
 
 def frame_from_z(axis: np.ndarray) -> np.ndarray:
@@ -150,7 +150,7 @@ def _frames(axis: tuple[float, float, float] | None, n: int) -> np.ndarray:
 def fixed_frame(axis, n: int) -> np.ndarray:
     """(n, 3, 3) read-only: ``frame_from_z(axis)`` of one direction ``axis`` (3,) in every
     frame (computed once per direction and frame count)."""
-    x, y, z = np.asarray(axis, float).tolist()
+    x, y, z = map(float, axis)
     return _frames((x, y, z), n)
 
 
@@ -175,7 +175,7 @@ def moving_cylinder(name: str, centre: np.ndarray, axis, radius: float, length: 
 
 def fixed_box(name: str, lo, hi, n: int) -> Proxy:
     """An axis-aligned box from corner ``lo`` to ``hi`` (3,) that never moves (static)."""
-    lo, hi = np.asarray(lo, float).tolist(), np.asarray(hi, float).tolist()
+    lo, hi = [float(a) for a in lo], [float(b) for b in hi]
     return Proxy(name, "box", tuple(b - a for a, b in zip(lo, hi, strict=True)), _frames(None, n),
                  _repeat([(a + b) / 2 for a, b in zip(lo, hi, strict=True)], n), static=True)
 
@@ -208,19 +208,36 @@ def segment_boxes(bars: list[tuple], p0: np.ndarray, p1: np.ndarray,
 
 
 def _bar_frames(d: np.ndarray, normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotations (..., 3, 3) with x along ``d`` (..., 3) and z along ``normal`` (broadcast
-    to d) made perpendicular to it, and the lengths of d (...)."""
-    length = np.sqrt(np.add.reduce(d * d, -1))
+    """Rotations (..., 3, 3) with x along ``d`` (..., 3) and z along ``normal`` (3,) made
+    perpendicular to it, and the lengths of d (...)."""
+    m = d.size // 3
+    # the columns x, y, z as rows of components (M,), whole-row numpy calls being fewer and
+    # cheaper than calls over d's short last axis; rows 3, 4 repeat 0, 1 for the cross product
+    cols = np.empty((3, 5, m))
+    x, y, z = cols
+    x3, z3 = x[:3], z[:3]
+    x3[...] = d.reshape(m, 3).T
+    sq = x3 * x3
+    length = sq[0] + sq[1]
+    length += sq[2]
+    np.sqrt(length, out=length)
+    x3 /= np.maximum(length, 1e-9)
+    n = normal[:, None]
+    xn = x3 * n
+    dot = xn[0] + xn[1]
+    dot += xn[2]
+    np.multiply(dot, x3, out=z3)
+    np.subtract(n, z3, out=z3)
+    sq = z3 * z3
+    norm = sq[0] + sq[1]
+    norm += sq[2]
+    z3 /= np.sqrt(norm)
+    x[3:], z[3:] = x[:2], z[:2]
+    np.multiply(z[1:4], x[2:5], out=y[:3])  # y = z × x
+    y[:3] -= z[2:5] * x[1:4]
     R = np.empty(d.shape + (3,))
-    x, z = R[..., 0], R[..., 2]
-    np.divide(d, np.maximum(length, 1e-9)[..., None], out=x)
-    np.subtract(normal, np.add.reduce(x * normal, -1)[..., None] * x, out=z)
-    z /= np.sqrt(np.add.reduce(z * z, -1))[..., None]
-    R[..., 1] = z[..., _NEXT] * x[..., _PREV] - z[..., _PREV] * x[..., _NEXT]  # z × x
-    return R, length
-
-
-_NEXT, _PREV = np.array([1, 2, 0]), np.array([2, 0, 1])
+    R.reshape(m, 3, 3)[...] = cols[:, :3].transpose(2, 1, 0)
+    return R, length.reshape(d.shape[:-1])
 
 
 def prism_x(name: str, polygon: np.ndarray, thickness: float, angles: np.ndarray) -> Proxy:

@@ -14,6 +14,7 @@ moves along v by guide * tan(psi) (handle = P + (guide + ext) a + (lat + guide t
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from functools import cached_property
 from typing import ClassVar
@@ -86,9 +87,17 @@ class QuickReturn(Part):
                 ParamSpec("lat", -Z / 2, Z / 2)]
 
     def _slope(self, p, theta):
-        """(r sin chi, d + r cos chi) (B, N): psi = atan2 of them, tan psi their ratio."""
-        chi = theta + p["phase"] - p["pivot"] - np.pi
-        return p["r"] * np.sin(chi), p["d"] + p["r"] * np.cos(chi)
+        """(r sin chi, d + r cos chi) (B, N), new arrays: psi = atan2 of them, tan psi their
+        ratio."""
+        chi = theta + p["phase"]
+        chi -= p["pivot"]
+        chi -= np.pi
+        num = np.sin(chi)
+        num *= p["r"]
+        den = np.cos(chi)
+        den *= p["r"]
+        den += p["d"]
+        return num, den
 
     def _angles(self, p, theta):
         """Lever angle psi from a (B, N), and the pivot direction's cos and sin (B, 1)."""
@@ -102,11 +111,19 @@ class QuickReturn(Part):
         return psi, p["d"][..., None] * w, -w, np.stack([s, -c], -1)
 
     def _handles(self, p, theta):
+        if len(p["r"]) == 1:  # one vector (most calls): plain floats, fewer numpy calls
+            return self._points({k: v.item() for k, v in p.items()}, theta)[None]
+        return self._points(p, theta)
+
+    def _points(self, p, theta):
+        """(B, N, 3) handles for parameters ``p`` ((B, 1) arrays, or floats giving (N, 3)) at
+        ``theta`` (N,)."""
         if self.follower == "lever_tip":
             return self._tip(p, *self._angles(p, theta))
         num, den = self._slope(p, theta)
+        num /= den
         b = p["pivot"]
-        return self._tip(p, None, np.cos(b), np.sin(b), num / den)
+        return self._tip(p, None, np.cos(b), np.sin(b), num)
 
     def _tip(self, p, psi, c, s, tan=None):
         """(B, N, 3) handles for lever angles ``psi`` (B, N) (or, for the slider, their
@@ -139,20 +156,27 @@ class QuickReturn(Part):
         return abs(self.guide)
 
     def _margins(self, p):
-        out = {"pivot": (p["d"] - p["r"] - FAB.hub - FAB.clearance)[:, 0]}
+        if len(p["r"]) == 1:  # one vector (violations): plain floats, fewer numpy calls
+            m = self._margin_values({k: v.item() for k, v in p.items()})
+            return {k: np.array([v]) for k, v in m.items()}
+        return {k: v[:, 0] for k, v in self._margin_values(p).items()}
+
+    def _margin_values(self, p):
+        """``_margins`` for parameters ``p`` ((B, 1) arrays, giving (B, 1), or floats)."""
+        out = {"pivot": p["d"] - p["r"] - FAB.hub - FAB.clearance}
         if self.follower == "slider_z":
             L = LINK
-            out["guide"] = (np.abs(p["guide"] - p["d"]) - p["r"] - FAB.hub - FAB.clearance)[:, 0]
+            out["guide"] = abs(p["guide"] - p["d"]) - p["r"] - FAB.hub - FAB.clearance
             # the pivot pin passes the sleeve's x range (cadtoy/cad/linkages.py)
-            out["guide_pivot"] = (np.abs(p["guide"]) - L.sleeve - L.pivot / 2 - 1.0)[:, 0]
+            out["guide_pivot"] = abs(p["guide"]) - L.sleeve - L.pivot / 2 - 1.0
             # the sleeve stays a plate's thickness (and a gap) under the handle's lowest point
             b = p["pivot"]
             a_y, v_y = -np.cos(b), np.sin(b)
             swing = np.arcsin(np.clip(p["r"] / p["d"], 0.0, 0.999))
-            stroke = 2 * np.abs(p["guide"]) * np.tan(swing)
-            rise = p["ext"] * a_y + p["lat"] * v_y - np.abs(v_y) * stroke / 2
-            half_y = np.abs(v_y) * (stroke + L.block[0]) / 2 + np.abs(a_y) * L.sleeve
-            out["sleeve_under_handle"] = (rise - half_y - L.top - L.gap - L.pad)[:, 0]
+            stroke = 2 * abs(p["guide"]) * np.tan(swing)
+            rise = p["ext"] * a_y + p["lat"] * v_y - abs(v_y) * stroke / 2
+            half_y = abs(v_y) * (stroke + L.block[0]) / 2 + abs(a_y) * L.sleeve
+            out["sleeve_under_handle"] = rise - half_y - L.top - L.gap - L.pad
         return out
 
     def _free_grid(self, box, keep):
@@ -219,10 +243,11 @@ class QuickReturn(Part):
 
     @cached_property
     def _geometry(self):
-        c, s = np.cos(self.pivot), np.sin(self.pivot)
-        P, a, v = np.array([self.d * c, self.d * s]), np.array([-c, -s]), np.array([s, -c])
-        stroke = 2 * abs(self.guide) * np.tan(self.swing)
-        centre = P + self.guide * a
+        c, s = float(np.cos(self.pivot)), float(np.sin(self.pivot))
+        d, g = self.d, self.guide
+        P, a, v = np.array([d * c, d * s]), np.array([-c, -s]), np.array([s, -c])
+        stroke = 2 * abs(g) * np.tan(self.swing)
+        centre = np.array([d * c + g * -c, d * s + g * -s])  # P + guide a
         for x in (P, a, v, centre):
             x.flags.writeable = False
         return P, a, v, centre, float(stroke)
@@ -297,8 +322,8 @@ class QuickReturn(Part):
             np.add(S, out_v * v, out=corner)
             np.add(corner, (rel @ a) * a, out=turn)
             pts[5, :, 1:] = end[:, 1:]
-            step = pts[3:, 0, 1:] - pts[2:5, 0, 1:]  # the links in the first frame
-            kept = [k for k, long in enumerate(np.sqrt((step * step).sum(-1)) > 1e-6) if long]
+            step = (pts[3:, 0, 1:] - pts[2:5, 0, 1:]).tolist()  # the links in the first frame
+            kept = [k for k, (dy, dz) in enumerate(step) if math.sqrt(dy * dy + dz * dz) > 1e-6]
             bars += [(f"link{k}", L.link + 2 * pad, L.link + 2 * pad, 3.0 + pad) for k in kept]
             ends = [0] + [k + 2 for k in kept]
             (lever, *links), lows = px.segment_boxes(bars, pts[ends],
@@ -332,8 +357,9 @@ class QuickReturn(Part):
         L, pad = LINK, LINK.pad
         P = self._guide_geometry()[0]
         m = L.post_margin + pad
-        lo = np.array([x0 - pad, min(low, P[0] - m), P[1] - m])
-        hi = np.array([x0 + L.post_pin + pad, P[0] + m, P[1] + m])
+        py, pz = P.tolist()
+        lo = (x0 - pad, min(low, py - m), pz - m)
+        hi = (x0 + L.post_pin + pad, py + m, pz + m)
         return px.fixed_box("pivot_post", lo, hi, n)
 
     def twins(self, box_size) -> list[QuickReturn]:
