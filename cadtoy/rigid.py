@@ -70,7 +70,10 @@ class RigidMotion:
 
     def compose(self, other: RigidMotion) -> RigidMotion:
         """``self ∘ other`` frame by frame: apply ``other`` first."""
-        return RigidMotion(self.R @ other.R, np.einsum("nij,nj->ni", self.R, other.t) + self.t)
+        eye = identities(len(self.t))
+        # I @ I is I exactly (products of 0 and 1): a copy, without the per-frame products
+        R = eye.copy() if self.R is eye and other.R is eye else self.R @ other.R
+        return RigidMotion(R, np.einsum("nij,nj->ni", self.R, other.t) + self.t)
 
     def inverse(self) -> RigidMotion:
         Rt = np.transpose(self.R, (0, 2, 1))

@@ -39,7 +39,7 @@ from functools import lru_cache
 import numpy as np
 
 from cadtoy.kinematics.chain import FeatureChain, HandleMotion, _cross, slot_direction
-from cadtoy.rigid import RigidMotion
+from cadtoy.rigid import RigidMotion, identities
 from cadtoy.spec.model import Joint
 
 DAMPING = 1e-3  # initial Marquardt lambda, relative to the diagonal of J^T J
@@ -174,7 +174,7 @@ def _pairs(chain: FeatureChain, i: int, motion: HandleMotion) -> _Pairs:
         R = np.asarray(motion.rotations, float)
         local = chain.corners[i]
         goal = _rotated(R, local - point) + goal
-        return _Pairs(local, goal, 1 / np.sqrt(len(local)), chain.nodes[i], None)
+        return _Pairs(local, goal, _weights(chain)[0][i], chain.nodes[i], None)
     slot = slot_direction(chain.joints[0], point) if handle.connection == "slotted" else None
     return _Pairs(point[None], goal, 1.0, chain.nodes[i], slot)
 
@@ -186,13 +186,13 @@ def _closed_form(chain, pairs, start, tol, problems) -> np.ndarray:
     goal = _joined([p.goal for p in pairs], axis=1)  # (N, P, 3)
     a = joint.axis
     if joint.type == "slider":
-        w, local = _points(pairs)
-        return (((goal - local) @ a) @ w / np.add.reduce(w))[:, None]
+        _, w, total = _weights(chain)
+        return (((goal - _joined([p.local for p in pairs])) @ a) @ w / total)[:, None]
     if all(h.connection == "rigid" for h in chain.handles):  # the points are the corners
         w, q_perp, turn, spread = _corner_arms(chain)
     else:
-        w, local = _points(pairs)
-        q_perp, turn, spread = _arms(joint, local, w)
+        w = _weights(chain)[1]
+        q_perp, turn, spread = _arms(joint, _joined([p.local for p in pairs]), w)
     v = goal - joint.origin
     A = np.einsum("npi,pi,p->n", v, q_perp, w)
     B = np.einsum("npi,pi,p->n", v, turn, w)
@@ -223,17 +223,25 @@ def _arms(joint: Joint, local: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, n
 
 
 @lru_cache(maxsize=64)
+def _weights(chain: FeatureChain) -> tuple[tuple[float, ...], np.ndarray, float]:
+    """Per handle, the weight of each of its residual points (1/sqrt(8) on the 8 corners of a
+    rigid handle, 1 on the one point of another); the squared weights (P,) of all the chain's
+    residual points, handle after handle; and their sum. The same at every call."""
+    rigid = [h.connection == "rigid" for h in chain.handles]
+    weight = tuple(1 / np.sqrt(len(c)) if r else 1.0
+                   for r, c in zip(rigid, chain.corners, strict=True))
+    w = _joined([np.full(len(c) if r else 1, x**2)
+                 for r, c, x in zip(rigid, chain.corners, weight, strict=True)])
+    w.flags.writeable = False
+    return weight, w, np.add.reduce(w)
+
+
+@lru_cache(maxsize=64)
 def _corner_arms(chain: FeatureChain) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """The weights and ``_arms`` of a one-hinge chain whose handles are all rigid: their residual
     points are the corners, the same at every call."""
-    w = _joined([np.full(len(c), (1 / np.sqrt(len(c)))**2) for c in chain.corners])
+    w = _weights(chain)[1]
     return (w, *_arms(chain.joints[0], _joined(list(chain.corners)), w))
-
-
-def _points(pairs: list[_Pairs]) -> tuple[np.ndarray, np.ndarray]:
-    """The weights (P,) and frame-0 points (P, 3) of all residual points."""
-    return (_joined([np.full(len(p.local), p.weight**2) for p in pairs]),
-            _joined([p.local for p in pairs]))
 
 
 def _positions(motions: list[RigidMotion], p: _Pairs) -> np.ndarray:
@@ -248,7 +256,12 @@ def _residuals(pairs: list[_Pairs], motions: list[RigidMotion]) -> np.ndarray:
     """(F, H) residuals of every handle at the configuration ``motions`` (``chain.forward``)."""
     out = []
     for p in pairs:
-        e = p.goal - _positions(motions, p)  # (N, P, 3)
+        m = motions[p.node] if p.node >= 0 else None
+        if m is not None and m.R is identities(len(m.t)):
+            # a slider's points, not rotated: x @ I is x but for the signs of zeros, squared away
+            e = p.goal - (p.local + m.t[:, None])  # (N, P, 3)
+        else:
+            e = p.goal - _positions(motions, p)
         if p.slot is not None:
             d = np.einsum("nij,j->ni", motions[p.node].R, p.slot)
             e = e[:, 0] - np.einsum("ni,ni->n", e[:, 0], d)[:, None] * d

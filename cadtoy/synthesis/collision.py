@@ -19,6 +19,7 @@ from scipy.spatial import ConvexHull
 from cadtoy.mechanisms.proxies import Proxy
 
 _REQUEST = fcl.CollisionRequest(num_max_contacts=1, enable_contact=True)
+_LOW = np.array([[1.0], [-1.0]])  # AABB rows (2, 3) times this: lo, -hi
 
 
 def _geometry(p: Proxy):
@@ -28,7 +29,8 @@ def _geometry(p: Proxy):
         return fcl.Cylinder(float(p.dims[0]), float(p.dims[1]))
     hull = ConvexHull(p.vertices)
     faces = np.hstack([np.full((len(hull.simplices), 1), 3), hull.simplices]).ravel()
-    return fcl.Convex(np.asarray(p.vertices, float), len(hull.simplices), faces)
+    # python-fcl reads the faces one by one: Python ints, not numpy scalars
+    return fcl.Convex(np.asarray(p.vertices, float), len(hull.simplices), faces.tolist())
 
 
 @dataclass(eq=False)
@@ -95,12 +97,12 @@ class Body:
         return out
 
     @cached_property
-    def proxy_swept(self) -> np.ndarray:
-        """(P, 2, 3) each proxy's AABB over every frame, world, mm."""
-        out = np.empty((len(self.bounds), 2, 3))
-        np.minimum.reduce(self.bounds[:, :, 0], 1, out=out[:, 0])
-        np.maximum.reduce(self.bounds[:, :, 1], 1, out=out[:, 1])
-        return out
+    def proxy_swept(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each proxy's AABB over every frame, world, mm, as rows (lo, -hi) (P, 1, 6) and (hi, -lo)
+        (1, P, 6): proxy i of a body and k of another may meet where ``a.proxy_swept[0][i, 0] <
+        b.proxy_swept[1][0, k]`` in all six (lo < hi both ways, in one comparison)."""
+        low = np.minimum.reduce(self.bounds * _LOW, 1)  # (P, 2, 3): lo, -hi
+        return low.reshape(-1, 1, 6), np.negative(low[:, ::-1]).reshape(1, -1, 6)
 
     @cached_property
     def swept_floats(self) -> tuple[float, ...]:
@@ -114,30 +116,34 @@ def proxy_aabbs(proxies: list[Proxy]) -> np.ndarray:
     for boxes and cylinders (the exact bounds of the solid), all of a kind at once; a convex
     hull bounds its vertices."""
     n = len(proxies[0].t)
-    out = np.empty((len(proxies), n, 2, 3))
+    t = np.array([p.t for p in proxies])  # (P, N, 3)
+    half = np.zeros(t.shape)  # (P, N, 3) half extents of the boxes and cylinders
     for kind in ("box", "cylinder"):
         idx = [i for i, p in enumerate(proxies) if p.kind == kind]
         if not idx:
             continue
         k = len(idx)
-        R = np.array([proxies[i].R for i in idx])  # (K, N, 3, 3)
         dims = np.array([proxies[i].dims for i in idx])
         if kind == "box":  # one (3N, 3) @ (3,) product per box: numpy's cost is per product
-            half = (np.abs(R).reshape(k, 3 * n, 3) @ (dims[:, :, None] / 2)).reshape(k, n, 3)
+            R = np.array([proxies[i].R for i in idx])  # (K, N, 3, 3)
+            block = (np.abs(R).reshape(k, 3 * n, 3) @ (dims[:, :, None] / 2)).reshape(k, n, 3)
         else:
-            axis = R[..., 2]
-            half = (np.abs(axis) * (dims[:, None, None, 1] / 2)
-                    + dims[:, None, None, 0] * np.sqrt(np.maximum(1 - axis * axis, 0.0)))
-        t = np.array([proxies[i].t for i in idx])
-        block = np.empty((k, n, 2, 3))
-        np.subtract(t, half, out=block[:, :, 0])
-        np.add(t, half, out=block[:, :, 1])
-        out[idx] = block
+            axis = np.array([proxies[i].R[..., 2] for i in idx])  # (K, N, 3), contiguous
+            block = (np.abs(axis) * (dims[:, None, None, 1] / 2)
+                     + dims[:, None, None, 0] * np.sqrt(np.maximum(1.0 - axis * axis, 0.0)))
+        if idx[-1] - idx[0] == k - 1:  # a run: a slice, cheaper than fancy indexing
+            idx = slice(idx[0], idx[0] + k)
+        half[idx] = block
+    out = np.empty((len(proxies), n, 2, 3))
+    np.subtract(t, half, out=out[:, :, 0])
+    np.add(t, half, out=out[:, :, 1])
     for i, p in enumerate(proxies):
-        if p.kind == "convex":  # matmul, much faster than einsum here
+        if p.kind == "convex":  # one (3N, 3) @ (3, V) product: much faster than einsum here
             R, t = (p.R[:1], p.t[:1]) if p.static else (p.R, p.t)
-            pts = np.matmul(R, p.local_points().T) + t[:, :, None]
-            out[i, :, 0], out[i, :, 1] = pts.min(2), pts.max(2)
+            pts = (R.reshape(-1, 3) @ p.local_points().T).reshape(len(R), 3, -1)
+            pts += t[:, :, None]
+            out[i, :, 0] = np.minimum.reduce(pts, 2)
+            out[i, :, 1] = np.maximum.reduce(pts, 2)
     return out
 
 
@@ -152,9 +158,11 @@ def pair_depth(a: Body, b: Body) -> float:
     (a0, a1, a2, a3, a4, a5), (b0, b1, b2, b3, b4, b5) = a.swept_floats, b.swept_floats
     if not (a0 < b3 and b0 < a3 and a1 < b4 and b1 < a4 and a2 < b5 and b2 < a5):
         return 0.0
-    near = _overlap(a.proxy_swept[:, None], b.proxy_swept[None])  # (P, Q) proxies that may meet
-    if a.skip or b.skip:
-        near &= a.kept(b.skip)[:, None] & b.kept(a.skip)[None, :]
+    near = np.logical_and.reduce(a.proxy_swept[0] < b.proxy_swept[1], -1)  # (P, Q) may meet
+    if b.skip:  # (an empty skip set keeps every proxy)
+        near &= a.kept(b.skip)[:, None]
+    if a.skip:
+        near &= b.kept(a.skip)
     total = 0.0
     for i, k in zip(*near.nonzero(), strict=True):
         frames = _overlap(a.bounds[i], b.bounds[k]).nonzero()[0]  # the frames they may meet
