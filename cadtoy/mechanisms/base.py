@@ -203,7 +203,8 @@ class Part:
         one read-only dict per part: do not change it)."""
         if V is None:
             return self._batch
-        return dict(zip(self.names(), V.T[:, :, None], strict=True))
+        # rows of V.T made contiguous: numpy's small operations on strided views cost twice
+        return dict(zip(self.names(), np.ascontiguousarray(V.T)[:, :, None], strict=True))
 
     @cached_property
     def _batch(self) -> dict[str, np.ndarray]:

@@ -92,8 +92,8 @@ def axis_layout_cost(centers, lo, hi, walls: tuple[float, float], delta: float) 
 
 
 def _sum(values: list[float]) -> float:
-    """``float(np.sum(values))``: numpy adds up to 8 values in order, more pairwise."""
-    return sum(values) if len(values) <= 8 else float(np.sum(values))
+    """``float(np.sum(values))``: numpy adds fewer than 8 values in order, more pairwise."""
+    return sum(values) if len(values) < 8 else float(np.sum(values))
 
 
 def layout_cost(axis_shift: np.ndarray, per_axis: float, handle_shift: np.ndarray) -> float:

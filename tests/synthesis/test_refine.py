@@ -162,3 +162,11 @@ def test_a_type_change_reuses_a_fit_made_for_about_the_same_target(start, monkey
     assert len(fits) == 1
     assert change(0.0) is first and change(0.9 * moves.REUSE_FIT) is first and len(fits) == 1
     assert change(2.5 * moves.REUSE_FIT) is not first and len(fits) == 2
+
+
+@pytest.mark.parametrize("n", range(1, 20))
+def test_the_layout_sum_adds_as_numpy_does(n):
+    rng = np.random.default_rng(n)
+    for _ in range(50):  # magnitudes 1e-8 .. 1e7: most orders of adding round differently
+        values = (rng.random(n) * 10.0 ** rng.integers(-8, 8, n)).tolist()
+        assert cost._sum(values) == float(np.sum(values))
