@@ -15,6 +15,7 @@ convex, so rockers ride a roller push rod (ball tip under the lever) instead of 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import ClassVar
 
 import numpy as np
@@ -143,8 +144,7 @@ class SnailCam(Cam):
         then Gauss-Newton on (k, phase) with the linear part solved at every step."""
         best = []
         for n in range(1, 5):
-            phi = np.linspace(0, 2 * np.pi / n, 72, endpoint=False)
-            G = sawtooth(K_GRID[:, None, None], n * (theta + phi[:, None]))  # (K, P, N)
+            phi, G = _grid(np.asarray(theta, float).tobytes(), n)
             res = _linear_part(G, values, mode)[-1]
             for i in np.argsort(res, axis=None)[:2]:
                 ki, pi = np.unravel_index(i, res.shape)
@@ -186,6 +186,17 @@ def _distinct_rows(*cols):
     key = rows.view(np.dtype((np.void, rows.itemsize * len(cols))))[:, 0]
     _, first, inv = np.unique(key, return_index=True, return_inverse=True)
     return first, inv
+
+
+@lru_cache(maxsize=16)
+def _grid(theta: bytes, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The phases phi (P,) of `SnailCam._fit_lift`'s grid for ``n`` lobes and G (K, P, N) at
+    them, for every ``K_GRID`` k, at the axis angles ``theta`` (N,) float64, as bytes: the same
+    for every motion fitted on one axis (read-only)."""
+    phi = np.linspace(0, 2 * np.pi / n, 72, endpoint=False)
+    G = sawtooth(K_GRID[:, None, None], n * (np.frombuffer(theta) + phi[:, None]))
+    phi.flags.writeable = G.flags.writeable = False
+    return phi, G
 
 
 def _linear_part(G, values, mode):

@@ -31,9 +31,10 @@ REFIT_STEPS = 4  # Levenberg-Marquardt steps of one constrained-sampling refit
 LM_TRIES = 4  # dampings tried at once in one Levenberg-Marquardt step
 _POWERS = 4.0 ** np.arange(LM_TRIES)  # the dampings of one step, times lambda
 _TRIALS = np.ones((LM_TRIES, 1, 1))  # A times this: one copy of A per trial
-# np.linalg.solve's gufunc without its checks and error-state context, a third of a refit's
-# own time (numpy is pinned; the systems are positive definite, and a NaN ends the refit)
-_solve = _umath_linalg.solve
+# np.linalg.solve's gufunc for one right-hand side without its checks and error-state context,
+# a third of a refit's own time (numpy is pinned; the systems are positive definite, and a NaN
+# ends the refit)
+_solve1 = _umath_linalg.solve1
 
 
 def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np.ndarray,
@@ -76,14 +77,17 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
     lam = 1e-3
     for last in range(steps)[::-1]:
         A, err = JT @ JT.T, float(r @ r)
+        dA = A.ravel()[diagonal]
         if not math.isfinite(err + float(A.trace())):  # a NaN or inf in J or r
             break
         lams = lam * _POWERS
         M = A * _TRIALS  # A + lambda (diag(A) + 1e-9 I), per trial
-        M.reshape(LM_TRIES, n * n)[:, diagonal] += lams[:, None] * (A.ravel()[diagonal] + 1e-9)
-        dx = _solve(M, -(JT @ r)[:, None], signature="dd->d")[..., 0]
-        X = np.minimum(np.maximum(x + dx, lo), hi)
-        W = np.empty((LM_TRIES, len(v)))
+        M.reshape(LM_TRIES, n * n)[:, diagonal] += np.multiply.outer(lams, dA + 1e-9)
+        X = _solve1(M, -(JT @ r), signature="dd->d")
+        X += x
+        np.maximum(X, lo, out=X)
+        np.minimum(X, hi, out=X)
+        W = np.empty((LM_TRIES, len(v)))  # the trials' vectors: v, the fixed value kept
         W[:] = v
         W[:, free] = X
         if last:  # no step follows the last: it needs no Jacobian
@@ -102,7 +106,7 @@ def refine(part: Part, fixed: int, target: np.ndarray, theta: np.ndarray, lo: np
         if E[k] > (1.0 - REFIT_GAIN) * err:  # the step gained under REFIT_GAIN
             break
         if last:
-            JT = jacobian_t(H if k == 0 else handles(W[k] + bump))
+            JT = jacobian_t(H if k == 0 else handles(v + bump))
     return part.with_vector(v)
 
 
