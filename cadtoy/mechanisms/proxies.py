@@ -15,7 +15,7 @@ import numpy as np
 KINDS = ("box", "cylinder", "convex")
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class Proxy:
     """One simple solid over N frames.
 
@@ -32,9 +32,14 @@ class Proxy:
     vertices: np.ndarray | None = None
     static: bool = False
 
-    def __post_init__(self):
-        if self.kind not in KINDS:
-            raise ValueError(f"proxy {self.name}: kind {self.kind!r}; use one of {KINDS}")
+    def __init__(self, name: str, kind: str, dims: tuple[float, ...], R: np.ndarray,
+                 t: np.ndarray, vertices: np.ndarray | None = None, static: bool = False):
+        if kind not in KINDS:
+            raise ValueError(f"proxy {name}: kind {kind!r}; use one of {KINDS}")
+        # the fields straight into the instance dict: one call, not one object.__setattr__
+        # per field as in the generated __init__ of a frozen class (thousands per run)
+        self.__dict__.update(name=name, kind=kind, dims=dims, R=R, t=t, vertices=vertices,
+                             static=static)
 
     def local_points(self) -> np.ndarray:
         """(P, 3) points whose hull bounds the solid in its own frame (cylinder: outer 16-gon)."""

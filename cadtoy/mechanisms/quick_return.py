@@ -172,7 +172,9 @@ class QuickReturn(Part):
             # the sleeve stays a plate's thickness (and a gap) under the handle's lowest point
             b = p["pivot"]
             a_y, v_y = -np.cos(b), np.sin(b)
-            swing = np.arcsin(np.clip(p["r"] / p["d"], 0.0, 0.999))
+            q = p["r"] / p["d"]  # clipped to [0, 0.999]: np.clip's results, a float's in Python
+            swing = np.arcsin(np.clip(q, 0.0, 0.999) if isinstance(q, np.ndarray) else
+                              min(max(q, 0.0), 0.999))
             stroke = 2 * abs(p["guide"]) * np.tan(swing)
             rise = p["ext"] * a_y + p["lat"] * v_y - abs(v_y) * stroke / 2
             half_y = abs(v_y) * (stroke + L.block[0]) / 2 + abs(a_y) * L.sleeve
