@@ -167,16 +167,16 @@ def _pairs(chain: FeatureChain, i: int, motion: HandleMotion) -> _Pairs:
     """The residual points of handle ``i`` driven by ``motion`` (anchor frame)."""
     handle = chain.handles[i]
     point = handle.point if motion.point is None else np.asarray(motion.point, float)
-    goal = np.asarray(motion.points, float)[:, None, :]
+    points = np.asarray(motion.points, float)
     if handle.connection == "rigid":
         if motion.rotations is None:
             raise ValueError(f"rigid handle on {handle.component!r} needs rotations (N, 3, 3)")
         R = np.asarray(motion.rotations, float)
         local = chain.corners[i]
-        goal = _rotated(R, local - point) + goal
+        goal = _rotated(R, local - point, points)
         return _Pairs(local, goal, _weights(chain)[0][i], chain.nodes[i], None)
     slot = slot_direction(chain.joints[0], point) if handle.connection == "slotted" else None
-    return _Pairs(point[None], goal, 1.0, chain.nodes[i], slot)
+    return _Pairs(point[None], points[:, None, :], 1.0, chain.nodes[i], slot)
 
 
 def _closed_form(chain, pairs, start, tol, problems) -> np.ndarray:
@@ -249,7 +249,13 @@ def _positions(motions: list[RigidMotion], p: _Pairs) -> np.ndarray:
     if p.node < 0:
         return np.broadcast_to(p.local, (len(p.goal), *p.local.shape))
     m = motions[p.node]
-    return p.local @ m.R.transpose(0, 2, 1) + m.t[:, None]
+    return p.local @ m.R.transpose(0, 2, 1) + _per_point(m.t, len(p.local))
+
+
+def _per_point(t: np.ndarray, points: int) -> np.ndarray:
+    """``t`` (F, 3) to add to ``points`` points per frame (F, P, 3): a copy per point, the sum then
+    far cheaper than one broadcasting ``t[:, None]`` (inner loops of 3 elements); the same sums."""
+    return t[:, None] if points == 1 else np.repeat(t, points, axis=0).reshape(len(t), points, 3)
 
 
 def _residuals(pairs: list[_Pairs], motions: list[RigidMotion]) -> np.ndarray:
@@ -259,7 +265,7 @@ def _residuals(pairs: list[_Pairs], motions: list[RigidMotion]) -> np.ndarray:
         m = motions[p.node] if p.node >= 0 else None
         if m is not None and m.R is identities(len(m.t)):
             # a slider's points, not rotated: x @ I is x but for the signs of zeros, squared away
-            e = p.goal - (p.local + m.t[:, None])  # (N, P, 3)
+            e = p.goal - (p.local + _per_point(m.t, len(p.local)))  # (N, P, 3)
         else:
             e = p.goal - _positions(motions, p)
         if p.slot is not None:
@@ -267,8 +273,12 @@ def _residuals(pairs: list[_Pairs], motions: list[RigidMotion]) -> np.ndarray:
             e = e[:, 0] - np.einsum("ni,ni->n", e[:, 0], d)[:, None] * d
             out.append(np.linalg.norm(e, axis=1))
         else:
-            # .mean(1), without its overhead (nor that of the sums' wrappers)
-            out.append(np.sqrt(np.add.reduce(np.add.reduce(e**2, 2), 1) / e.shape[1]))
+            e *= e
+            d2 = e[..., 0] + e[..., 1]  # (N, P): np.add.reduce(e, 2) in its order, far cheaper
+            d2 += e[..., 2]
+            # .mean(1), without its overhead (nor that of the sums' wrappers); one point's: its own
+            P = d2.shape[1]
+            out.append(np.sqrt(d2[:, 0] if P == 1 else np.add.reduce(d2, 1) / P))
     return out[0][:, None].copy() if len(out) == 1 else np.column_stack(out)
 
 
@@ -340,14 +350,18 @@ def _joined(arrays: list[np.ndarray], axis: int = 0) -> np.ndarray:
     return arrays[0] if len(arrays) == 1 else np.concatenate(arrays, axis)
 
 
-def _rotated(R: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """(N, P, 3) points ``x`` (P, 3) rotated by ``R`` (N, 3, 3) at every frame:
-    ``np.einsum("nij,pj->npi", R, x)`` summed in its order, each product over all frames at once
-    (the einsum's inner loops run over 3 elements)."""
+def _rotated(R: np.ndarray, x: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """(N, P, 3) points ``x`` (P, 3) rotated by ``R`` (N, 3, 3) and translated by ``t`` (N, 3) at
+    every frame: ``np.einsum("nij,pj->npi", R, x) + t[:, None]`` summed in its order, each
+    product over all frames at once (the einsum's inner loops run over 3 elements)."""
     Rt = R.transpose(2, 1, 0).copy()  # (j, i, N)
     xt = x.T[:, :, None, None]  # (j, P, 1, 1)
-    out = ((xt[0] * Rt[0] + xt[2] * Rt[2]) + xt[1] * Rt[1]).transpose(2, 0, 1)
-    return np.ascontiguousarray(out)  # what follows sums in the order of its memory layout
+    out = xt[0] * Rt[0]  # (P, i, N)
+    out += xt[2] * Rt[2]
+    out += xt[1] * Rt[1]
+    out += t.T
+    # C order: what follows sums in the order of its memory layout
+    return np.ascontiguousarray(out.transpose(2, 0, 1))
 
 
 def _frames(pairs: list[_Pairs], frames: slice) -> list[_Pairs]:

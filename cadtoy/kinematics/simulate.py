@@ -213,9 +213,8 @@ def _handle_pose(handle: Handle, motion: HandleMotion) -> RigidMotion:
 
 def _same_motion(a: HandleMotion, b: HandleMotion | None) -> bool:
     """True if ``a`` and ``b`` hold the same bits in the same memory layouts."""
-    return b is not None and all(_same(x, y) for x, y in ((a.points, b.points),
-                                                          (a.rotations, b.rotations),
-                                                          (a.point, b.point)))
+    return (b is not None and _same(a.points, b.points) and _same(a.rotations, b.rotations)
+            and _same(a.point, b.point))
 
 
 def _same(a: np.ndarray | None, b: np.ndarray | None) -> bool:
