@@ -10,7 +10,6 @@ re-tests only the parts it touched.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import fcl
 import numpy as np
@@ -47,14 +46,22 @@ class Body:
     _objects: dict = field(default_factory=dict)
     skip: frozenset[str] = frozenset()
     fixed: bool = False
-    _kept: dict = field(default_factory=dict)  # `kept` by skip set
     bounds: np.ndarray = field(init=False)  # (P, N, 2, 3) world AABB per proxy and frame
+    swept: np.ndarray = field(init=False)  # (2, 3) AABB over every proxy and frame, world, mm
+    # ``swept`` as six floats (lo x, y, z, hi x, y, z): the pair test that most pairs fail,
+    # without numpy's per-call overhead
+    swept_floats: tuple[float, ...] = field(init=False)
     _transforms: dict = field(init=False, default_factory=dict)
+    _proxy_swept: tuple | None = field(init=False, default=None)
 
     def __post_init__(self):
         if self.local is None:
             self.local = proxy_aabbs(self.proxies)
         self.bounds = self.local + self.offset
+        self.swept = np.empty((2, 3))  # (every body is tested: not lazy)
+        np.minimum.reduce(self.bounds[:, :, 0], (0, 1), out=self.swept[0])
+        np.maximum.reduce(self.bounds[:, :, 1], (0, 1), out=self.swept[1])
+        self.swept_floats = tuple(self.swept.ravel().tolist())
 
     def __getstate__(self) -> dict:
         """Pickled (``--jobs`` returns results from processes) without the fcl objects and
@@ -63,8 +70,7 @@ class Body:
 
     def moved(self, offset: np.ndarray) -> Body:
         """The same part at another ``offset``, sharing the proxies, bounds and fcl objects."""
-        return Body(self.proxies, offset, self.local, self._objects, self.skip, self.fixed,
-                    self._kept)
+        return Body(self.proxies, offset, self.local, self._objects, self.skip, self.fixed)
 
     def object(self, i: int):
         """The fcl object of proxy ``i``, built the first time a proxy's bounds meet another's
@@ -72,13 +78,6 @@ class Body:
         if i not in self._objects:
             self._objects[i] = fcl.CollisionObject(_geometry(self.proxies[i]))
         return self._objects[i]
-
-    def kept(self, skip: frozenset[str]) -> np.ndarray:
-        """(P,) bool: the proxies not named in ``skip`` (another body's; cached per set)."""
-        out = self._kept.get(skip)
-        if out is None:
-            out = self._kept[skip] = np.array([p.name not in skip for p in self.proxies])
-        return out
 
     def transform(self, i: int, j: int) -> fcl.Transform:
         """The world pose of proxy ``i`` at frame ``j`` (cached; a static proxy has one)."""
@@ -88,27 +87,17 @@ class Body:
             self._transforms[key] = fcl.Transform(p.R[key[1]], p.t[key[1]] + self.offset)
         return self._transforms[key]
 
-    @cached_property
-    def swept(self) -> np.ndarray:
-        """(2, 3) AABB over every proxy and frame, world, mm."""
-        out = np.empty((2, 3))
-        np.minimum.reduce(self.bounds[:, :, 0], (0, 1), out=out[0])
-        np.maximum.reduce(self.bounds[:, :, 1], (0, 1), out=out[1])
-        return out
-
-    @cached_property
+    @property
     def proxy_swept(self) -> tuple[np.ndarray, np.ndarray]:
         """Each proxy's AABB over every frame, world, mm, as rows (lo, -hi) (P, 1, 6) and (hi, -lo)
         (1, P, 6): proxy i of a body and k of another may meet where ``a.proxy_swept[0][i, 0] <
-        b.proxy_swept[1][0, k]`` in all six (lo < hi both ways, in one comparison)."""
-        low = np.minimum.reduce(self.bounds * _LOW, 1)  # (P, 2, 3): lo, -hi
-        return low.reshape(-1, 1, 6), np.negative(low[:, ::-1]).reshape(1, -1, 6)
-
-    @cached_property
-    def swept_floats(self) -> tuple[float, ...]:
-        """``swept`` as six floats (lo x, y, z, hi x, y, z): the pair test that most pairs
-        fail, without numpy's per-call overhead."""
-        return tuple(self.swept.ravel().tolist())
+        b.proxy_swept[1][0, k]`` in all six (lo < hi both ways, in one comparison). Computed
+        the first time a pair passes the ``swept`` test."""
+        if self._proxy_swept is None:
+            low = np.minimum.reduce(self.bounds * _LOW, 1)  # (P, 2, 3): lo, -hi
+            self._proxy_swept = (low.reshape(-1, 1, 6),
+                                 np.negative(low[:, ::-1]).reshape(1, -1, 6))
+        return self._proxy_swept
 
 
 def proxy_aabbs(proxies: list[Proxy]) -> np.ndarray:
@@ -141,9 +130,13 @@ def proxy_aabbs(proxies: list[Proxy]) -> np.ndarray:
         if p.kind == "convex":  # one (3N, 3) @ (3, V) product: much faster than einsum here
             R, t = (p.R[:1], p.t[:1]) if p.static else (p.R, p.t)
             pts = (R.reshape(-1, 3) @ p.local_points().T).reshape(len(R), 3, -1)
-            pts += t[:, :, None]
-            out[i, :, 0] = np.minimum.reduce(pts, 2)
-            out[i, :, 1] = np.maximum.reduce(pts, 2)
+            # bounded, then moved: the moved points' bounds (x + t rounds monotonically in x)
+            box = out[i, :len(R)]  # (N or 1, 2, 3)
+            np.minimum.reduce(pts, 2, out=box[:, 0])
+            np.maximum.reduce(pts, 2, out=box[:, 1])
+            box += t[:, None]
+            if p.static:
+                out[i, 1:] = box
     return out
 
 
@@ -159,24 +152,25 @@ def pair_depth(a: Body, b: Body) -> float:
     if not (a0 < b3 and b0 < a3 and a1 < b4 and b1 < a4 and a2 < b5 and b2 < a5):
         return 0.0
     near = np.logical_and.reduce(a.proxy_swept[0] < b.proxy_swept[1], -1)  # (P, Q) may meet
-    if b.skip:  # (an empty skip set keeps every proxy)
-        near &= a.kept(b.skip)[:, None]
-    if a.skip:
-        near &= b.kept(a.skip)
     total = 0.0
     for i, k in zip(*near.nonzero(), strict=True):
+        if a.proxies[i].name in b.skip or b.proxies[k].name in a.skip:
+            continue
         frames = _overlap(a.bounds[i], b.bounds[k]).nonzero()[0]  # the frames they may meet
         if not len(frames):
             continue
         oa, ob = a.object(i), b.object(k)
-        deepest = np.zeros(len(frames))
+        deepest = None  # (frames,) once they meet: adding only zeros leaves the total alone
         for n, j in enumerate(frames):
             oa.setTransform(a.transform(i, j))
             ob.setTransform(b.transform(k, j))
             res = fcl.CollisionResult()
             if fcl.collide(oa, ob, _REQUEST, res):
+                if deepest is None:
+                    deepest = np.zeros(len(frames))
                 deepest[n] = max((c.penetration_depth for c in res.contacts), default=1e-6)
-        total += float(deepest.sum())
+        if deepest is not None:
+            total += float(deepest.sum())
     return total
 
 
@@ -204,16 +198,18 @@ class CollisionWorld:
     def depths(self, also_ignored: frozenset = frozenset()) -> dict[tuple[str, str], float]:
         """Penetration depth per colliding pair (pairs that do not collide left out; two
         ``fixed`` bodies are not tested)."""
-        skip = self.ignored | also_ignored
-        names = sorted(self.bodies)
-        loose = [n for n in names if not self.bodies[n].fixed]
+        skip = also_ignored if self.ignored <= also_ignored else self.ignored | also_ignored
+        bodies, depth = self.bodies, self._depth
+        names = sorted(bodies)
+        loose = [n for n in names if not bodies[n].fixed]
         for i, a in enumerate(names):
+            body = bodies[a]
             # the names after a (in order), only the bodies not fixed when a is
-            for b in [n for n in loose if n > a] if self.bodies[a].fixed else names[i + 1:]:
+            for b in [n for n in loose if n > a] if body.fixed else names[i + 1:]:
                 key = (a, b)
-                if key not in skip and key not in self._depth:
-                    self._depth[key] = pair_depth(self.bodies[a], self.bodies[b])
-        return {k: d for k, d in self._depth.items() if d > 0 and k not in skip}
+                if key not in skip and key not in depth:
+                    depth[key] = pair_depth(body, bodies[b])
+        return {k: d for k, d in depth.items() if d > 0 and k not in skip}
 
     def copy(self) -> CollisionWorld:
         return CollisionWorld(dict(self.bodies), self.ignored, dict(self._depth))

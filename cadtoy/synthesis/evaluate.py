@@ -280,10 +280,11 @@ class Evaluator:
         self.t_target = np.stack([c.motion.t for c in toy.components])
         self.R_target = np.stack([c.motion.R for c in toy.components])
         self._theta: dict[tuple, np.ndarray] = {}
-        self._shares: dict = {}  # by handle, component, part or axis: [(what, value)], `_share`
+        self._shares: dict = {}  # by handle, component, part, axis or "shift": [(what, value)]
         self._lineage = {c.name: tuple(FEATURE + a.name for a in toy.chain(c.name))
                          for c in toy.components}
         self._pegged = thin_pegged(toy)
+        self._box_top = toy.box.max[1]  # mm, the box's top (world y)
 
     def feature_pairs(self, design: Design) -> frozenset[tuple[str, str]]:
         """Part-feature pairs not tested: a part with the component it drives and that
@@ -302,16 +303,17 @@ class Evaluator:
         return frozenset(pairs)
 
     def untested_pairs(self, design: Design) -> frozenset[tuple[str, str]]:
-        """The pairs whose collisions are not tested beyond ``self.ignored``: merged gear
-        systems, `ignored_pairs`, `feature_pairs` and `static_pairs`, found once for the names,
-        types, followers, driven components, axes and shares of the parts (all they read)."""
+        """The pairs whose collisions are not tested: ``self.ignored``, merged gear systems,
+        `ignored_pairs`, `feature_pairs` and `static_pairs`, found once for the names, types,
+        followers, driven components, axes and shares of the parts (all they read)."""
         key = tuple((p.name, p.type, p.part.follower, p.drives, p.axis, p.to_axis, p.shares)
                     for p in design.parts)
         pairs = self._untested.get(key)
         if pairs is None:
             if len(self._untested) > 1024:
                 self._untested.clear()
-            pairs = self._untested[key] = (design.merged_pairs | ignored_pairs(self.toy, design)
+            pairs = self._untested[key] = (self.ignored | design.merged_pairs
+                                           | ignored_pairs(self.toy, design)
                                            | self.feature_pairs(design) | static_pairs(design))
         return pairs
 
@@ -344,7 +346,7 @@ class Evaluator:
             if q.part is p.part and self.theta(previous.design, q.axis) is theta:
                 return previous.world.bodies[p.name].moved(design.offset(p))
         theta = theta[::stride or self.stride]
-        plate = float(self.toy.box.max[1] - design.axis(p.axis).y)
+        plate = float(self._box_top - design.axis(p.axis).y)
         return Body(p.part.placed_proxies(theta, plate), design.offset(p))
 
     def rescored(self, e: Evaluation) -> Evaluation:
@@ -438,8 +440,8 @@ class Evaluator:
 
     def place_supports(self, design: Design, world: CollisionWorld, frames: int) -> None:
         """Set each axis' support body (`support_body`) in ``world`` for the x extent its
-        parts' bodies span (rounded out to 0.5 mm), reusing the body built for the same axis,
-        extent and axle; an axis without parts has none (the CAD builds no axle)."""
+        parts' bodies span (rounded out to 0.5 mm), reusing the body built for the same axis
+        place, extent and axle; an axis without parts has none (the CAD builds no axle)."""
         for a in design.axes:
             name = SUPPORT + a.name
             on = [world.bodies[p.name].swept_floats for p in design.on_axis(a.name)]
@@ -447,14 +449,15 @@ class Evaluator:
                 if name in world.bodies:
                     world.remove(name)
                 continue
-            ext = (np.floor(2 * min(e[0] for e in on)) / 2,
-                   np.ceil(2 * max(e[3] for e in on)) / 2)
-            key = (a, ext, axle_diameter(design, a.name), frames)
+            ext = (math.floor(2 * min(e[0] for e in on)) / 2,
+                   math.ceil(2 * max(e[3] for e in on)) / 2)
+            d = axle_diameter(design, a.name)
+            key = (a.y, a.z, a.x_lo, a.x_hi, ext, d, frames)  # all `support_body` reads of a
             body = self._supports.get(key)
             if body is None:
                 if len(self._supports) > 1024:
                     self._supports.clear()
-                body = self._supports[key] = support_body(self.toy, a, ext, key[2], frames)
+                body = self._supports[key] = support_body(self.toy, a, ext, d, frames)
             if world.bodies.get(name) is not body:
                 world.set(name, body)
 
@@ -509,8 +512,9 @@ class Evaluator:
                                      (a.x_lo, a.x_hi), self.delta)
 
     def _share(self, key, of, measure):
-        """``measure()`` of ``of`` (a motion object, or a tuple of bodies), remembered for the
-        last few such objects of ``key``: what a move left alone is not measured again."""
+        """``measure()`` of ``of`` (a motion object, or a tuple of bodies or axes), remembered
+        for the last few such objects of ``key``: what a move left alone is not measured
+        again."""
         kept = self._shares.setdefault(key, [])
         for o, value in kept:
             if o is of or (type(o) is tuple and len(o) == len(of)
@@ -524,8 +528,9 @@ class Evaluator:
     def terms(self, design: Design, sim: Simulation | None, motions: dict[str, HandleMotion],
               depths: dict, world: CollisionWorld) -> cost.CostTerms:
         motion = float("inf") if sim is None else self.motion_cost(sim)
-        shift = np.array([(a.y - self._initial_yz[a.name][0], a.z - self._initial_yz[a.name][1])
-                          for a in design.axes])  # the differences of `AxisState.position`s
+        shift = self._share("shift", design.axes, lambda: np.array(
+            [(a.y - self._initial_yz[a.name][0], a.z - self._initial_yz[a.name][1])
+             for a in design.axes]))  # (n, 2) the differences of `AxisState.position`s
         per_axis = 0.0
         for a in design.axes:
             on = design.on_axis(a.name)
