@@ -377,6 +377,27 @@ def hull_mesh(points: np.ndarray, grow: float = 0.0) -> tuple[np.ndarray, np.nda
 CARVERS = ("follower", "pin", "connector", "rod", "lever", "slider", "roller")
 
 
+EDGE_MARGIN = 0.2  # mm over min_wall: the tessellated wall measure's slack
+
+
+def _to_near_faces(pts: np.ndarray, lo: np.ndarray, hi: np.ndarray, wall: float
+                   ) -> tuple[np.ndarray, bool]:
+    """A cutter's hull points ``pts`` (M, 3) with copies pushed 1 mm past every face of the
+    feature's box ``lo``, ``hi`` (3,) that they come within ``wall`` of from inside (the
+    carve opens to that face, a notch, instead of leaving a wall too thin to print), and
+    whether any was."""
+    out = [pts]
+    p_lo, p_hi = pts.min(0), pts.max(0)
+    for d in range(3):
+        for inside, face in ((lo[d] < p_lo[d] < lo[d] + wall, lo[d] - 1.0),
+                             (hi[d] - wall < p_hi[d] < hi[d], hi[d] + 1.0)):
+            if inside:
+                moved = pts.copy()
+                moved[:, d] = face
+                out.append(moved)
+    return (np.concatenate(out), True) if len(out) > 1 else (pts, False)
+
+
 def channels(ctx, meshes: dict, features: dict) -> list[str]:
     """Carve every feature where a moving mechanism piece passes through it: the piece's
     sweep relative to the feature over the frames where they meet (hulls of consecutive
@@ -412,6 +433,7 @@ def channels(ctx, meshes: dict, features: dict) -> list[str]:
                     hits.add(j)
             if not hits:
                 continue
+            notched = False
             # the piece's box in its own frame, swept over runs of frames where it meets f
             local = transform(np.linalg.inv(s.place), V)
             lo, hi = local.min(0) - 2 * pr.clearance, local.max(0) + 2 * pr.clearance
@@ -428,9 +450,13 @@ def channels(ctx, meshes: dict, features: dict) -> list[str]:
                 if run:
                     pts = np.concatenate([transform(rel[k % n], box)
                                           for k in [*run, run[-1] + 1]])
+                    pts, opened = _to_near_faces(pts, f_lo, f_hi, pr.min_wall + EDGE_MARGIN)
                     cutters.append(_manifold(*hull_mesh(pts)))
                     run = []
-            ctx.note(f"{fname}: carved where {s.name} passes through it")
+                    notched = notched or opened
+            ctx.note(f"{fname}: carved where {s.name} passes through it"
+                     + (" (to its edge where the wall left would be under "
+                        f"{pr.min_wall:g} mm)" if notched else ""))
         if cutters:  # carved as meshes (robust), then sewn back into a faceted solid
             import manifold3d
 

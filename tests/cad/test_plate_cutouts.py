@@ -52,3 +52,18 @@ def test_near_swept_cutouts_merge(apart, merged):
             assert _segment_distance(p, p, e0, e1) <= r + 1e-9
     else:
         assert _cut_gap(a, b, ctx.printer.clearance) >= 2 * ctx.printer.min_wall
+
+
+def test_a_carve_within_a_wall_of_a_face_opens_to_it():
+    """A cutter leaving under min_wall to a side face of the feature is pushed through it (a
+    notch); one entering through a face, or well inside, is left as it is."""
+    from cadtoy.cad.features import _to_near_faces
+
+    lo, hi = np.zeros(3), np.array([10.0, 20.0, 20.0])
+    cutter = np.array([[x, y, z] for x in (1.0, 5.0) for y in (-2.0, 6.0) for z in (8.0, 12.0)])
+    pts, opened = _to_near_faces(cutter, lo, hi, 1.4)  # 1 mm from x = 0; through y = 0
+    assert opened and pts[:, 0].min() == -1.0 and pts[:, 0].max() == 5.0
+    assert pts[:, 1].min() == -2.0 and pts[:, 2].min() == 8.0 and pts[:, 2].max() == 12.0
+    inside = cutter + [2.0, 0.0, 0.0]  # 3 mm from x = 0, 3 mm from x = 10
+    same, opened = _to_near_faces(inside, lo, hi, 1.4)
+    assert not opened and same is inside
