@@ -1,6 +1,6 @@
 # cadtoy: every target sets itself up first (a .venv in this checkout).
-# Debian's /usr/bin/python3.11 is built with profile-guided optimisation: the search runs 11%
-# faster on it than on a plain build (pyenv's default), so it is preferred where installed.
+# Debian's /usr/bin/python3.11 (statically linked; its changelog enables LTO/PGO builds) ran the
+# search 11% faster than pyenv's plain shared build here, so it is preferred where installed.
 PY      ?= $(firstword $(wildcard /usr/bin/python3.11) python3.11)
 VENV    := .venv
 BIN     := $(VENV)/bin

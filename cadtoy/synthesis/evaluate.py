@@ -35,7 +35,7 @@ AXLE_D, SMALL_AXLE_D = 6.0, 4.0  # mm, cadtoy/cad/build.py: 4 where a 12 mm pull
 THROUGH_TOP = frozenset({"rod", "link", "link0", "link1", "link2", "arm", "peg", "pin",
                          "turntable", "shaft"} | {f"shaft_{i}" for i in range(8)})
 AXIS_TOL = 0.5  # mm a decomposed handle may sit off its parent's hinge axis
-SEARCH_FRAMES = 12  # frames a turn of the fastest axis the search tests collisions on, at least
+SEARCH_FRAMES = 12  # the search tests collisions on at least this many frames a turn
 SHARES_KEPT = 4  # objects per key whose measures `Evaluator._share` remembers
 UNSCORED = cost.CostTerms(np.inf, np.inf, np.inf)  # a design that breaks a hard constraint
 
