@@ -5,7 +5,9 @@ every 300 iterations; moves 0.7 shape / 0.2 layout / 0.1 topology; a type change
 150 delayed-rejection shape moves on the new part; constrained sampling after each shape move;
 per-part adaptive Gaussians from the best 30% every 300 iterations. Collision-freedom and IK
 feasibility are hard constraints; a start that violates them is first driven out of violation
-by the soft term (states compared by (IK problems, collision depth) first). The search tests
+by the soft term (states compared by (IK problems, collision depth) first); after that the
+uniform of the Metropolis test is drawn first, and a proposal costlier than it lets through is
+not tested for collisions (`_limit`). The search tests
 collisions on a subset of frames (``Evaluator.stride``); the result is tested on every frame
 (`_checked`): when the latest best collides between the search's frames, a short search on every
 frame from it competes with the latest earlier best that does not.
@@ -13,6 +15,7 @@ frame from it competes with the latest earlier best that does not.
 
 from __future__ import annotations
 
+import math
 import sys
 from dataclasses import dataclass
 from itertools import islice
@@ -65,13 +68,21 @@ class Progress:
             sys.stderr.flush()
 
 
+def _limit(cur: Evaluation, T: float, rng: np.random.Generator) -> float:
+    """The most a feasible proposal from ``cur`` may cost and be accepted: Metropolis's
+    min(1, exp(-d / T)) > u for a uniform u drawn before the proposal is evaluated, so that
+    one costlier than this is not tested for collisions."""
+    u = rng.random()
+    return cur.terms.total - T * math.log(u) if u > 0.0 else math.inf
+
+
 def _better(new: Evaluation, cur: Evaluation, T: float, rng: np.random.Generator,
-            hard: bool) -> bool:
-    """Metropolis acceptance; in the escape phase, less violation always wins."""
-    if hard:
-        if not new.feasible:
-            return False
-    elif new.violation != cur.violation:
+            limit: float | None) -> bool:
+    """Metropolis acceptance: with a ``limit`` (`_limit`), a feasible proposal up to it; in the
+    escape phase (no limit), less violation always wins."""
+    if limit is not None:
+        return new.feasible and new.terms.total <= limit
+    if new.violation != cur.violation:
         return new.violation < cur.violation
     d = new.terms.with_collision - cur.terms.with_collision
     return d <= 0 or rng.random() < np.exp(-d / T)
@@ -112,11 +123,13 @@ def anneal(evaluator: Evaluator, proposals: Proposals, start: Design, iterations
         else:
             design = proposals.split_or_merge(cur.design)
         if design is not None:
-            new = evaluator.evaluate(design, cur, feasible_only=hard)
+            limit = _limit(cur, T, rng) if hard else None
+            new = evaluator.evaluate(design, cur, feasible_only=hard,
+                                     limit=math.inf if limit is None else limit)
             evaluations += 1
             if kind == 0:
                 proposals.record(new_part, new.terms.with_collision)
-            if _better(new, cur, T, rng, hard):
+            if _better(new, cur, T, rng, limit):
                 cur = new
                 accepted += 1
                 hard = hard or cur.feasible

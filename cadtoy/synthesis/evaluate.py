@@ -233,6 +233,7 @@ class Evaluation:
     world: CollisionWorld | None
     problems: tuple[str, ...]
     excess: float = 0.0  # how far the problems are from solved: limits, residuals, regions
+    tested: bool = True  # False: costlier than the caller's limit, collisions not tested
 
     @property
     def collisions(self) -> int:
@@ -240,8 +241,9 @@ class Evaluation:
 
     @property
     def feasible(self) -> bool:
-        """No collision and every chain IK-feasible: the paper's hard constraints."""
-        return not self.depths and not self.problems
+        """No collision and every chain IK-feasible: the paper's hard constraints (False when
+        the collisions were not tested)."""
+        return self.tested and not self.depths and not self.problems
 
     @property
     def violation(self) -> tuple[int, float]:
@@ -361,15 +363,17 @@ class Evaluator:
             world.set(p.name, self.body(e.design, p, stride=1))
         self.place_supports(e.design, world, self.toy.frames)
         depths = world.depths(self.untested_pairs(e.design))
-        terms = self.terms(e.design, e.sim, e.motions, depths, world)
+        terms = _collided(self.terms(e.design, e.sim, e.motions, world), depths)
         return Evaluation(e.design, e.motions, e.sim, terms, depths, world, e.problems, e.excess)
 
     def evaluate(self, design: Design, previous: Evaluation | None = None,
-                 feasible_only: bool = False) -> Evaluation:
+                 feasible_only: bool = False, limit: float = math.inf) -> Evaluation:
         """Score ``design``, reusing the motions, IK and collision tests of ``previous`` for the
         parts that are the same objects on unmoved axes. With ``feasible_only``, a design that
         breaks a region or IK constraint is returned unscored (infinite terms, no collision
-        test, ``world`` None): the caller only wants feasible designs."""
+        test, ``world`` None): the caller only wants feasible designs. A design whose cost
+        without collisions exceeds ``limit`` (the most the caller accepts) is returned with
+        its collisions untested (``tested`` False)."""
         same = set()
         if previous is not None:
             old = {p.name: p for p in previous.design.parts}
@@ -418,10 +422,14 @@ class Evaluator:
         for p in design.parts:
             if p.name not in same:
                 world.set(p.name, self.body(design, p, previous))
+        terms = self.terms(design, sim, motions, world)
+        if terms.total > limit:  # a design the caller rejects on its cost is not tested
+            return Evaluation(design, motions, sim, terms, {}, world, tuple(problems), excess,
+                              tested=False)
         self.place_supports(design, world, self.n_search)
         depths = world.depths(self.untested_pairs(design))
-        terms = self.terms(design, sim, motions, depths, world)
-        return Evaluation(design, motions, sim, terms, depths, world, tuple(problems), excess)
+        return Evaluation(design, motions, sim, _collided(terms, depths), depths, world,
+                          tuple(problems), excess)
 
     def place_problems(self, p: PlacedPart, point: np.ndarray) -> tuple[tuple[str, float], ...]:
         """(problem, excess) of the handle's attachment ``point`` of part ``p``: outside its
@@ -526,7 +534,8 @@ class Evaluator:
         return value
 
     def terms(self, design: Design, sim: Simulation | None, motions: dict[str, HandleMotion],
-              depths: dict, world: CollisionWorld) -> cost.CostTerms:
+              world: CollisionWorld) -> cost.CostTerms:
+        """C_a, C_l and C_t of paper 5.3 (the collision term is `_collided`'s)."""
         motion = float("inf") if sim is None else self.motion_cost(sim)
         shift = self._share("shift", design.axes, lambda: np.array(
             [(a.y - self._initial_yz[a.name][0], a.z - self._initial_yz[a.name][1])
@@ -543,5 +552,12 @@ class Evaluator:
                                 ).reshape(-1, 3)
         layout = cost.layout_cost(shift, per_axis, handle_shift)
         topology = cost.topology_cost([p.type for p in design.parts if p.shares is None])
-        return cost.CostTerms(motion, layout, topology,
-                              cost.collision_cost(list(depths.values())))
+        return cost.CostTerms(motion, layout, topology)
+
+
+def _collided(terms: cost.CostTerms, depths: dict[tuple[str, str], float]) -> cost.CostTerms:
+    """``terms`` with the soft collision term of the colliding pairs' ``depths``, mm."""
+    if not depths:
+        return terms
+    return cost.CostTerms(terms.motion, terms.layout, terms.topology,
+                          cost.collision_cost(list(depths.values())))

@@ -15,6 +15,7 @@ from cadtoy.analysis import Analysis, analyze_toy
 from cadtoy.kinematics import decompose, needs_decomposition, slot_drive
 from cadtoy.mechanisms.base import FAB, Part
 from cadtoy.mechanisms.fitting import BAD, FitResult, candidates_for, fit_part
+from cadtoy.rigid import RigidMotion
 from cadtoy.spec.model import Handle, Toy
 from cadtoy.synthesis.collision import Body, pair_depth, proxy_aabbs
 from cadtoy.synthesis.design import AxisState, Design, PlacedPart
@@ -61,11 +62,15 @@ def axes_from(analysis: Analysis) -> tuple[AxisState, ...]:
 def part_target(toy: Toy, handle: Handle, point: np.ndarray) -> np.ndarray:
     """(N, 3) trajectory of ``point`` (frame 0) carried by the handle component's target motion:
     world, or the parent's frame-0 coordinates for a decomposed component."""
+    return target_motion(toy, handle).apply(np.asarray(point, float)[None])[:, 0]
+
+
+def target_motion(toy: Toy, handle: Handle) -> RigidMotion:
+    """The handle component's target motion that `part_target` applies."""
     comp = toy.component(handle.component)
-    motion = comp.motion
     if handle.component in toy.options.decompose:
-        motion = toy.component(comp.parent).motion.inverse().compose(motion)
-    return motion.apply(np.asarray(point, float)[None])[:, 0]
+        return toy.component(comp.parent).motion.inverse().compose(comp.motion)
+    return comp.motion
 
 
 def _options(toy: Toy, handle: Handle, analysis: Analysis) -> list[tuple[str, np.ndarray]]:

@@ -13,9 +13,10 @@ from numpy.linalg import _umath_linalg
 
 from cadtoy.mechanisms.base import Part
 from cadtoy.mechanisms.fitting import CANDIDATES, candidates_for, fit_part
+from cadtoy.rigid import RigidMotion
 from cadtoy.spec.model import Toy
 from cadtoy.synthesis.design import Design, PlacedPart
-from cadtoy.synthesis.initialize import REFIT_FRAMES, belt_room, part_target
+from cadtoy.synthesis.initialize import REFIT_FRAMES, belt_room, target_motion
 
 ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
 LENGTH_STEP = 1.0 / 20.0  # δ_s for lengths, of the box diagonal
@@ -157,6 +158,7 @@ class Proposals:
     _cache: dict[tuple, object] = field(default_factory=dict)  # per part type and follower
     _fresh: dict[tuple, list] = field(default_factory=dict)  # [(target, fit)] per change
     _targets: dict[tuple, tuple[Part, np.ndarray]] = field(default_factory=dict)  # by place
+    _motions: dict[str, RigidMotion] = field(default_factory=dict)  # `target_motion` by component
 
     @property
     def diag(self) -> float:
@@ -198,8 +200,11 @@ class Proposals:
         if hit is not None and hit[0] is p.part:  # a rejected move leaves the part as it was
             return hit[1]
         point = p.part.handle(a.angles(self.toy.times[:1]))[0] + offset
-        handle = next(h for h in self.toy.handles if h.component == p.drives)
-        target = part_target(self.toy, handle, point) - offset
+        motion = self._motions.get(p.drives)
+        if motion is None:
+            handle = next(h for h in self.toy.handles if h.component == p.drives)
+            motion = self._motions[p.drives] = target_motion(self.toy, handle)
+        target = motion.apply(point[None])[:, 0] - offset
         target.setflags(write=False)
         if len(self._targets) > 256:
             self._targets.clear()

@@ -67,3 +67,15 @@ def test_an_evaluation_with_collision_tests_pickles(start):
     again = pickle.loads(pickle.dumps(e))
     assert again.world.bodies.keys() == e.world.bodies.keys()
     assert again.world.depths() == e.world.depths()
+
+
+def test_a_design_over_the_limit_is_not_tested_for_collisions(start):
+    toy, design, axes = start
+    full = Evaluator(toy, axes).evaluate(design)
+    total = full.terms.total
+    over = Evaluator(toy, axes).evaluate(design, limit=np.nextafter(total, -np.inf))
+    assert not over.tested and not over.feasible and over.depths == {}
+    assert (over.terms.motion, over.terms.layout, over.terms.topology) == (
+        full.terms.motion, full.terms.layout, full.terms.topology)
+    within = Evaluator(toy, axes).evaluate(design, limit=total)
+    assert within.tested and within.depths == full.depths and within.terms == full.terms
