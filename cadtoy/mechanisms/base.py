@@ -19,6 +19,7 @@ from typing import ClassVar, Self
 import numpy as np
 
 from cadtoy.mechanisms.proxies import Proxy
+from cadtoy.rigid import identities
 
 PARAM_KINDS = ("length", "angle", "int", "choice")
 
@@ -236,11 +237,11 @@ class Part:
     def pose(self, theta) -> np.ndarray:
         """(N, 3, 3) rotation of the output link relative to its orientation at ``theta[0]``:
         ``R @ R[0].T`` of `orientation`'s R, which for an output that only translates is R
-        itself (identities), returned without the product."""
+        itself (`cadtoy.rigid.identities`, read-only), returned without the product."""
         theta = np.asarray(theta, float)
         R = self._rotations(self.batch(), theta)
         if R is None:
-            return np.broadcast_to(np.eye(3), (len(theta), 3, 3)).copy()
+            return identities(len(theta))
         return R[0] @ R[0, 0].T
 
     def shifted(self, dy: float, dz: float) -> Self | None:

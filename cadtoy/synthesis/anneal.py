@@ -183,7 +183,7 @@ def _type_change(proposals: Proposals, design: Design, rng: np.random.Generator
         return None
     old, new = change
     part = new.part
-    theta = design.axis(new.axis).angles(proposals.toy.times)
+    theta = proposals.angles(design.axis(new.axis))
     target = proposals.target(design, new)
     specs = proposals.specs(part)
     if not specs:

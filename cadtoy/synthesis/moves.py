@@ -15,7 +15,7 @@ from cadtoy.mechanisms.base import Part
 from cadtoy.mechanisms.fitting import CANDIDATES, candidates_for, fit_part
 from cadtoy.rigid import RigidMotion
 from cadtoy.spec.model import Toy
-from cadtoy.synthesis.design import Design, PlacedPart
+from cadtoy.synthesis.design import AxisState, Design, PlacedPart
 from cadtoy.synthesis.initialize import REFIT_FRAMES, belt_room, target_motion
 
 ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
@@ -159,10 +159,21 @@ class Proposals:
     _fresh: dict[tuple, list] = field(default_factory=dict)  # [(target, fit)] per change
     _targets: dict[tuple, tuple[Part, np.ndarray]] = field(default_factory=dict)  # by place
     _motions: dict[str, RigidMotion] = field(default_factory=dict)  # `target_motion` by component
+    _angles: dict[tuple[int, int], np.ndarray] = field(default_factory=dict)  # by turns
 
     @property
     def diag(self) -> float:
         return self.toy.box.diagonal
+
+    def angles(self, a: AxisState) -> np.ndarray:
+        """(N,) the axis' angles on the toy's frames, rad, read-only: one array per turns (keyed
+        by its integers, as `Evaluator.theta`)."""
+        key = (a.turns.numerator, a.turns.denominator)
+        theta = self._angles.get(key)
+        if theta is None:
+            theta = self._angles[key] = a.angles(self.toy.times)
+            theta.setflags(write=False)
+        return theta
 
     def specs(self, part: Part) -> tuple:
         """The continuous parameters' specs of a part type and follower (cached)."""
@@ -227,7 +238,7 @@ class Proposals:
         new = part.with_vector(v)
         slotted = p.drives is not None and self._connection(p) == "slotted"
         if refit and self.constrained and p.drives is not None and not slotted:
-            theta = design.axis(p.axis).angles(self.toy.times)
+            theta = self.angles(design.axis(p.axis))
             lo, hi = self.bounds(part)
             step = max(1, len(theta) // REFIT_FRAMES)  # a proposal: a subsample will do
             new = refine(new, i, self.target(design, p)[::step], theta[::step], lo, hi)
@@ -339,7 +350,7 @@ class Proposals:
         constraints keeps its shape."""
         if not self.constrained:
             return new
-        theta = new.axis(axis).angles(self.toy.times)
+        theta = self.angles(new.axis(axis))
         step = max(1, len(theta) // REFIT_FRAMES)
         for p in new.parts:
             if p.axis != axis or p.drives is None or self._connection(p) == "slotted" or (
@@ -377,7 +388,7 @@ class Proposals:
         part = next((f for t, f in fits if np.abs(t - target).max() <= REUSE_FIT), False)
         if part is False:  # a change from about the same place fits the same
             try:
-                fit = fit_part(part_type, follower, target, a.angles(self.toy.times),
+                fit = fit_part(part_type, follower, target, self.angles(a),
                                self.toy.box.size, self.rng, starts=1,
                                max_evals=TYPE_CHANGE_EVALS)
             except ValueError:
