@@ -70,8 +70,8 @@ class Progress:
 
 def _limit(cur: Evaluation, T: float, rng: np.random.Generator) -> float:
     """The most a feasible proposal from ``cur`` may cost and be accepted: Metropolis's
-    min(1, exp(-d / T)) > u for a uniform u drawn before the proposal is evaluated, so that
-    one costlier than this is not tested for collisions."""
+    exp(-d / T) >= u (d = C' - C) for a uniform u drawn before the proposal is evaluated, so
+    that one costlier than this need not be tested for collisions."""
     u = rng.random()
     return cur.terms.total - T * math.log(u) if u > 0.0 else math.inf
 
