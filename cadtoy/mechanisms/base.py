@@ -324,6 +324,12 @@ class Part:
         them here."""
         return self.proxies(theta)
 
+    def x_span(self) -> tuple[float, float] | None:
+        """(lo, hi) local x, mm, that ``placed_proxies`` span on any frames (the same on each),
+        found without building them: what the search's cost check needs of a part (Eq. 6's
+        per-axis terms) before its collision test; None where the part cannot tell."""
+        return None
+
     def period_turns(self) -> int:
         """Axis turns after which the part's motion repeats (an output turning at a ratio
         p/q repeats after q turns)."""

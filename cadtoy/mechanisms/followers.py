@@ -18,6 +18,7 @@ initialise fitting. The followers, all driven in the cam plane x = 0 (see docs/m
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from functools import cache, cached_property
@@ -348,6 +349,25 @@ class Cam(Part):
         return max(self.face_halfwidth + 2.0, FAB.plate / 2 + 4.0, FAB.bar / 2 + 3.0)
 
     # --- envelope -------------------------------------------------------------------------
+    def x_span(self) -> tuple[float, float] | None:
+        """``Part.x_span`` of a translating flat or roller follower's proxies (below): the cam,
+        the face or the roller and its fork, the rod, all centred on x = 0, and the arm out to
+        the handle's (ox, oz) when there is one; None for the other followers."""
+        f = self.follower
+        if f == "translating_flat":
+            half = max(FAB.plate / 2, self.foot_radius, FAB.bar / 2)
+        elif f == "translating_roller":
+            half = max(FAB.plate / 2 + FORK_GAP + FORK_CHEEK, FAB.bar / 2)
+        else:
+            return None
+        lo, hi = -half, half
+        ox, oz = float(self.ox), float(self.oz)
+        if max(abs(ox), abs(oz)) > FAB.bar:  # the arm: a bar from x = z = 0 to (ox, oz)
+            length = math.sqrt(ox * ox + oz * oz)
+            arm = abs(ox) / length * (length + FAB.bar) / 2 + abs(oz) / length * FAB.bar / 2
+            lo, hi = min(lo, ox / 2 - arm), max(hi, ox / 2 + arm)
+        return lo, hi
+
     def proxies(self, theta) -> list[px.Proxy]:
         theta = np.asarray(theta, float)
         n, p = len(theta), self.batch()

@@ -353,6 +353,30 @@ class QuickReturn(Part):
         out.append(self._pivot_post(post_x, min(low, low_more), n))
         return out
 
+    def x_span(self) -> tuple[float, float]:
+        """``Part.x_span`` of the proxies above: the crank webs, the lever (or arm) at the
+        rod's x, the slider's sleeve and block (its links lie within the sleeve's x range), the
+        peg out to the handle's x and the pivot post."""
+        L, pad = LINK, LINK.pad
+        x_rod = L.x_rod
+        spans = [(-L.web / 2 - pad, L.x_web2 + L.web / 2 + pad),
+                 (x_rod - L.rod / 2 - pad, x_rod + L.rod / 2 + pad)]
+        post_x, x_peg = L.x_web2 + L.web / 2 + L.gap, x_rod
+        if self.follower == "slider_z":
+            _, _, v, centre, stroke = self._guide_geometry()
+            x_b = x_peg = sleeve_x(L.x_web2 + L.web / 2, centre, v, stroke, L.web2_reach(self.r))
+            spans.append((x_b - L.sleeve - pad, x_b + L.sleeve + L.back + pad))
+            spans.append((min(x_rod - L.rod / 2 + 0.5, x_b - L.block[2] / 2) - pad,
+                          x_b + L.block[2] / 2 + pad))
+            if self.post_beyond_guide():
+                post_x = x_b + L.sleeve + L.back + L.gap
+        length = abs(float(self.ox) - x_peg)
+        if length > 1.0:  # ``peg_proxies``
+            mid, half = (float(self.ox) + x_peg) / 2, length / 2 + pad
+            spans.append((mid - half, mid + half))
+        spans.append((post_x - pad, post_x + L.post_pin + pad))
+        return min(lo for lo, _ in spans), max(hi for _, hi in spans)
+
     def _pivot_post(self, x0: float, low: float, n: int) -> px.Proxy:
         """The post holding the pivot pin (x from ``x0``): a block round the pin standing on
         the floor in CAD; here down past the part's lowest point ``low``."""

@@ -37,6 +37,7 @@ THROUGH_TOP = frozenset({"rod", "link", "link0", "link1", "link2", "arm", "peg",
 AXIS_TOL = 0.5  # mm a decomposed handle may sit off its parent's hinge axis
 SEARCH_FRAMES = 12  # the search tests collisions on at least this many frames a turn
 SHARES_KEPT = 4  # objects per key whose measures `Evaluator._share` remembers
+SPAN_MARGIN = 1e-6  # of the cost: how far Eq. 6 from parts' x spans may be off their bodies'
 UNSCORED = cost.CostTerms(np.inf, np.inf, np.inf)  # a design that breaks a hard constraint
 
 
@@ -342,14 +343,22 @@ class Evaluator:
         """The part's collision body on every ``stride``-th frame (default ``self.stride``);
         the proxies of ``previous``'s body are reused when only the part's place changed (the
         same part object on an axis turning alike)."""
-        theta = self.theta(design, p.axis)
-        if previous is not None and p.name in previous.world.bodies:
-            q = previous.design.part(p.name)
-            if q.part is p.part and self.theta(previous.design, q.axis) is theta:
-                return previous.world.bodies[p.name].moved(design.offset(p))
-        theta = theta[::stride or self.stride]
+        moved = self._moved(design, p, previous)
+        if moved is not None:
+            return moved
+        theta = self.theta(design, p.axis)[::stride or self.stride]
         plate = float(self._box_top - design.axis(p.axis).y)
         return Body(p.part.placed_proxies(theta, plate), design.offset(p))
+
+    def _moved(self, design: Design, p: PlacedPart, previous: Evaluation | None) -> Body | None:
+        """``previous``'s body of the part moved to its place in ``design`` when only its place
+        changed, else None."""
+        if previous is not None and p.name in previous.world.bodies:
+            q = previous.design.part(p.name)
+            if q.part is p.part and self.theta(previous.design, q.axis) is self.theta(design,
+                                                                                      p.axis):
+                return previous.world.bodies[p.name].moved(design.offset(p))
+        return None
 
     def rescored(self, e: Evaluation) -> Evaluation:
         """``e`` with its collisions and layout cost measured on every frame (its motions and
@@ -419,13 +428,32 @@ class Evaluator:
         for name in list(world.bodies):
             if not is_static(name) and name not in names:
                 world.remove(name)
+        spans = {}  # world x (lo, hi) of the new parts whose bodies wait for the cost check
         for p in design.parts:
-            if p.name not in same:
-                world.set(p.name, self.body(design, p, previous))
-        terms = self.terms(design, sim, motions, world)
-        if terms.total > limit:  # a design the caller rejects on its cost is not tested
+            if p.name in same:
+                continue
+            body = self._moved(design, p, previous)
+            span = p.part.x_span() if body is None and limit < math.inf else None
+            if span is not None:
+                x = float(design.offset(p)[0])
+                spans[p.name] = (span[0] + x, span[1] + x)
+                world.remove(p.name)  # the old part's body
+            else:
+                world.set(p.name, body or self.body(design, p))
+        terms = self.terms(design, sim, motions, world, spans)
+        # a design the caller rejects on its cost is not tested (nor, with spans, are its new
+        # parts' bodies built: their x spans give Eq. 6 to rounding, hence the margin)
+        if terms.total > limit + (SPAN_MARGIN * abs(limit) if spans else 0.0):
             return Evaluation(design, motions, sim, terms, {}, world, tuple(problems), excess,
                               tested=False)
+        if spans:
+            for name in spans:
+                world.set(name, self.body(design, design.part(name)))
+            if any(world.bodies[n].swept_floats[::3] != s for n, s in spans.items()):
+                terms = self.terms(design, sim, motions, world)  # the bodies' own numbers
+            if terms.total > limit:
+                return Evaluation(design, motions, sim, terms, {}, world, tuple(problems),
+                                  excess, tested=False)
         self.place_supports(design, world, self.n_search)
         depths = world.depths(self.untested_pairs(design))
         return Evaluation(design, motions, sim, _collided(terms, depths), depths, world,
@@ -513,9 +541,10 @@ class Evaluator:
                 m.t, self.t_target[i], m.R, self.R_target[i]))
         return total
 
-    def axis_layout(self, bodies: tuple[Body, ...], a: AxisState) -> float:
-        """`cost.axis_layout_cost` of the parts' ``bodies`` on axis ``a``."""
-        lo, hi = [b.swept_floats[0] for b in bodies], [b.swept_floats[3] for b in bodies]
+    def axis_layout(self, spans: list[tuple[float, float]], a: AxisState) -> float:
+        """`cost.axis_layout_cost` of the parts on axis ``a`` spanning world x ``spans``
+        ((lo, hi) each, mm)."""
+        lo, hi = [s[0] for s in spans], [s[1] for s in spans]
         return cost.axis_layout_cost([(x + y) / 2 for x, y in zip(lo, hi, strict=True)], lo, hi,
                                      (a.x_lo, a.x_hi), self.delta)
 
@@ -534,8 +563,10 @@ class Evaluator:
         return value
 
     def terms(self, design: Design, sim: Simulation | None, motions: dict[str, HandleMotion],
-              world: CollisionWorld) -> cost.CostTerms:
-        """C_a, C_l and C_t of paper 5.3 (the collision term is `_collided`'s)."""
+              world: CollisionWorld, spans: dict[str, tuple[float, float]] | None = None
+              ) -> cost.CostTerms:
+        """C_a, C_l and C_t of paper 5.3 (the collision term is `_collided`'s); ``spans``: the
+        world x (lo, hi) of parts whose bodies are not in ``world`` (yet)."""
         motion = float("inf") if sim is None else self.motion_cost(sim)
         shift = self._share("shift", design.axes, lambda: np.array(
             [(a.y - self._initial_yz[a.name][0], a.z - self._initial_yz[a.name][1])
@@ -545,9 +576,13 @@ class Evaluator:
             on = design.on_axis(a.name)
             if not on:
                 continue
+            if spans and any(p.name in spans for p in on):
+                per_axis += self.axis_layout([spans.get(p.name) or world.bodies[p.name]
+                                              .swept_floats[::3] for p in on], a)
+                continue
             bodies = tuple(world.bodies[p.name] for p in on)
-            per_axis += self._share(("axis", a.name, a.x_lo, a.x_hi), bodies,
-                                    lambda bodies=bodies, a=a: self.axis_layout(bodies, a))
+            per_axis += self._share(("axis", a.name, a.x_lo, a.x_hi), bodies, lambda bodies=bodies,
+                                    a=a: self.axis_layout([b.swept_floats[::3] for b in bodies], a))
         handle_shift = np.array([motions[c].point - self.p_star[c] for c in motions]
                                 ).reshape(-1, 3)
         layout = cost.layout_cost(shift, per_axis, handle_shift)

@@ -20,6 +20,7 @@ from cadtoy.mechanisms import (
     fit_part,
 )
 from cadtoy.mechanisms.fitting import CANDIDATES
+from cadtoy.synthesis.collision import proxy_aabbs
 
 BOX = np.array([240.0, 90.0, 160.0])
 THETA = np.linspace(0.0, 2 * np.pi, 50, endpoint=False)
@@ -68,6 +69,25 @@ def test_shifted_moves_the_motion_exactly(part):
         np.testing.assert_allclose(moved.handle(THETA), part.handle(THETA) + [0.0, 7.5, -4.25],
                                    atol=1e-9)
         np.testing.assert_allclose(moved.pose(THETA), part.pose(THETA), atol=1e-12)
+
+
+SPANNED = {("ellipse_cam", "translating_flat"), ("ellipse_cam", "translating_roller"),
+           ("snail_cam", "translating_roller"), ("double_cam", "translating_flat"),
+           ("quick_return", "slider_z"), ("quick_return", "lever_tip")}
+
+
+@pytest.mark.parametrize("seed", [5, 6, 7])
+def test_x_span_is_the_proxies_x_extent(part, seed):
+    """`x_span`, where a part has it, is the x extent of its proxies' bounds as the search
+    takes them (`proxy_aabbs`) on any frames, to rounding."""
+    part = type(part).random(np.random.default_rng(seed), BOX, follower=part.follower)
+    span = part.x_span()
+    assert (span is not None) == ((part.TYPE, part.follower) in SPANNED)
+    if span is not None:
+        for theta in (THETA[::4], THETA[3:4]):
+            boxes = proxy_aabbs(part.placed_proxies(theta, 30.0))
+            np.testing.assert_allclose(span, (boxes[..., 0, 0].min(), boxes[..., 1, 0].max()),
+                                       rtol=0, atol=1e-9)
 
 
 def test_vector_specs_and_roundtrip(part):

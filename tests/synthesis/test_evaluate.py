@@ -79,3 +79,25 @@ def test_a_design_over_the_limit_is_not_tested_for_collisions(start):
         full.terms.motion, full.terms.layout, full.terms.topology)
     within = Evaluator(toy, axes).evaluate(design, limit=total)
     assert within.tested and within.depths == full.depths and within.terms == full.terms
+
+
+def test_x_spans_stand_in_for_new_bodies_until_the_cost_check():
+    """A cost check on the new parts' x spans (their bodies built only when it passes) keeps
+    every number of an evaluation that passes and leaves one that fails untested."""
+    init = initialize(load_toy(EXAMPLES / "lazy-drawer-2" / "toy.yaml"),
+                      np.random.default_rng(0))
+    toy, design = init.toy, init.design
+    ev = Evaluator(toy, {a.name: a.position for a in design.axes})
+    before = ev.evaluate(design)
+    p = next(q for q in design.parts if q.part.x_span() is not None)
+    v = p.part.vector()
+    v[0] *= 1.01
+    changed = design.with_part(p.replace(part=p.part.with_vector(v)))
+    full = Evaluator(toy, ev.initial_axes).evaluate(changed, before)
+    total = full.terms.total
+    passed = ev.evaluate(changed, before, limit=total)
+    assert passed.tested and passed.terms == full.terms and passed.depths == full.depths
+    assert passed.world.bodies[p.name].swept_floats == full.world.bodies[p.name].swept_floats
+    failed = ev.evaluate(changed, before, limit=0.99 * total)
+    assert not failed.tested and p.name not in failed.world.bodies
+    assert failed.terms.motion == full.terms.motion
