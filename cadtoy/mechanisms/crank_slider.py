@@ -13,6 +13,7 @@ extension ``ext`` along the guide (line), or a ``coupler`` point P + lam (S - P)
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 from typing import ClassVar
@@ -24,6 +25,7 @@ from cadtoy.mechanisms import proxies as px
 from cadtoy.mechanisms.base import FAB, LINK, ParamSpec, Part, wrap
 
 OUTPUT_PARAMS = {"pin": (), "slider": ("ext",), "coupler": ("lam", "mu")}
+_NAMES = {f: ("r", "l", "e", "guide", "phase", "ox") + out for f, out in OUTPUT_PARAMS.items()}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -56,7 +58,7 @@ class CrankSlider(Part):
         return abs(self.e)
 
     def names(self):
-        return ("r", "l", "e", "guide", "phase", "ox") + OUTPUT_PARAMS[self.follower]
+        return _NAMES[self.follower]
 
     def _specs(self, box):
         X, Y, Z = box
@@ -257,11 +259,11 @@ def sleeve_x(x_lo: float, centre: np.ndarray, u: np.ndarray, stroke: float,
     web's reach) of the axis. ``centre`` (2,) the sleeve's centre and ``u`` (2,) its
     direction in yz, ``stroke`` the block's travel, mm."""
     L = LINK
-    nrm = np.array([-u[1], u[0]])
-    du = max(abs(float(centre @ u)) - (stroke + L.block[0]) / 2, 0.0)
-    dn = max(abs(float(centre @ nrm)) - L.sleeve, 0.0)
+    (cy, cz), (uy, uz) = centre.tolist(), u.tolist()  # floats: a few products, no numpy calls
+    du = max(abs(cy * uy + cz * uz) - (stroke + L.block[0]) / 2, 0.0)
+    dn = max(abs(cz * uy - cy * uz) - L.sleeve, 0.0)
     x_b = x_lo + L.gap + L.sleeve
-    if np.hypot(du, dn) < avoid + L.gap:
+    if math.hypot(du, dn) < avoid + L.gap:
         x_b = max(x_b, L.x_web2 + L.web / 2 + L.gap + L.sleeve)
     return x_b
 

@@ -81,6 +81,13 @@ def lever_elevation(dy, w, ball):
     return np.arccos(np.clip(-ball / r, -1.0, 1.0)) - np.arctan2(w, dy)
 
 
+@cache
+def _cam_names(cls: type, follower: str) -> tuple[str, ...]:
+    """`Cam.names` of a cam class and follower: its profile, the phase, the follower's."""
+    extra = ("roller",) if cls.PUSHROD and follower.startswith("rocker") else ()
+    return cls.PROFILE + ("phase",) + FOLLOWER_PARAMS[follower] + extra
+
+
 @dataclass(frozen=True, kw_only=True)
 class Cam(Part):
     """Follower fields shared by every cam (lengths mm, angles rad); the profile is the
@@ -115,8 +122,7 @@ class Cam(Part):
 
     # --- parameters -----------------------------------------------------------------------
     def names(self) -> tuple[str, ...]:
-        extra = ("roller",) if self.PUSHROD and self.follower.startswith("rocker") else ()
-        return self.PROFILE + ("phase",) + FOLLOWER_PARAMS[self.follower] + extra
+        return _cam_names(type(self), self.follower)
 
     def _follower_specs(self, box: np.ndarray) -> list[ParamSpec]:
         X, Y, Z = box

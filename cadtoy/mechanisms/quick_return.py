@@ -36,6 +36,7 @@ from cadtoy.mechanisms.crank_slider import (
 _ALONG = np.linspace(-1, 1, 41)[:, None, None]
 _ACROSS = (LINK.sleeve * np.linspace(-1, 1, 9))[:, None]
 OUTPUT_PARAMS = {"lever_tip": ("arm", "arm_angle"), "slider_z": ("guide", "ext", "lat")}
+_NAMES = {f: ("r", "d", "pivot", "phase", "ox") + out for f, out in OUTPUT_PARAMS.items()}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -73,7 +74,7 @@ class QuickReturn(Part):
     }
 
     def names(self):
-        return ("r", "d", "pivot", "phase", "ox") + OUTPUT_PARAMS[self.follower]
+        return _NAMES[self.follower]
 
     def _specs(self, box):
         X, Y, Z = box
