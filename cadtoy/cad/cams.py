@@ -142,10 +142,15 @@ def _translating(ctx, pp, cam) -> None:
     place_local = rigid(UP, (0.0, lift[0] - contact_z, 0.0))
     shape = template
     reach = arm + (slotted["axis"] * slotted["post"] if slotted else 0.0)
+    # what of the follower stands round the handle: the rod's corners near its top and the arm's
+    near = [(x, y, z) for x in (-ROD / 2, ROD / 2) for y in (-ROD / 2, ROD / 2)
+            for z in (top - 2 * ROD, top)]
     if np.any(reach):  # a horizontal arm at the rod's top to the handle (or to the post)
         a0 = np.array([0.0, 0.0, top - 2.0])
         a1 = np.array([reach[0], -reach[2], top - 2.0])
         shape = template + kernel.bar(a0, a1, ROD, 4.0, (0, 0, 1), pad=ROD / 2)
+        near += kernel.bar_corners(a0, a1, ROD, 4.0, (0, 0, 1), pad=ROD / 2).tolist()
+    ctx.near_pin[pp.name] = np.array(near)
     if slotted:  # the post beside the component, up past the slot's line
         shape = shape + kernel.bar((a1[0], a1[1], top - 4.0), (a1[0], a1[1], length + 3.0),
                                    ROD, ROD, (1, 0, 0))

@@ -74,6 +74,7 @@ class Context:
     posts: list = field(default_factory=list)  # names of x-normal brackets to drill for axles
     outputs: dict = field(default_factory=dict)  # part -> (solid, handle point, template frame)
     slotted: dict = field(default_factory=dict)  # part -> side offset of a slotted handle
+    near_pin: dict = field(default_factory=dict)  # part -> (K, 3) its follower's corners, template
     trains: dict = field(default_factory=dict)  # gear_train part -> its built shafts, plates
     through_top: list = field(default_factory=list)  # static solids the top plate is cut for
     bores: list = field(default_factory=list)  # (p0, p1, radius, solid) holes in the features

@@ -318,10 +318,20 @@ def _slotted(ctx, pp, out, handle_t, features) -> None:
         probe_point = pin_world + a * (around["far"] + thick / 2)
     else:  # beside the rod, through the component (which is carved for it)
         half = getattr(out.template, "rod_width", getattr(out.template, "rod_diameter", 6.0)) / 2
-        side = half + pr.clearance + thick / 2
-        a = axis
-        centre = np.asarray(slot.point, float) + d * (slot.lo + slot.hi) / 2 + axis * side
-        pin_at, pin_dir = pin_world, axis
+        a, reach = axis, half
+        near = ctx.near_pin.get(pp.name)
+        if near is not None:  # a follower's rod and arm round the pin (an arm puts the rod off
+            # it, and the arm's end corners reach past it): the side they reach less far
+            to_template = out.place[:3, :3].T
+
+            def reach_to(n: np.ndarray) -> float:
+                return float(((near - handle_t) @ (to_template @ n)).max())
+
+            a = axis if reach_to(axis) <= reach_to(-axis) else -axis
+            reach = reach_to(a)
+        side = max(reach, 0.0) + pr.clearance + thick / 2
+        centre = np.asarray(slot.point, float) + d * (slot.lo + slot.hi) / 2 + a * side
+        pin_at, pin_dir = pin_world, a
         length = side + thick / 2 + 1.5
         probe_point = pin_world
     place = frame(d, axis, centre)

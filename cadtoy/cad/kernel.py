@@ -40,6 +40,21 @@ def bar(p0, p1, width: float, thickness: float, normal, pad: float = 0.0) -> Par
     return located(Box(length + 2 * pad, width, thickness), M)
 
 
+def bar_corners(p0, p1, width: float, thickness: float, normal, pad: float = 0.0
+                ) -> np.ndarray:
+    """(8, 3) the corners of `bar`'s box."""
+    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+    d = p1 - p0
+    if float(np.linalg.norm(d)) < 1e-9:
+        d = np.cross(normal, [1.0, 0.0, 0.0])
+        if np.linalg.norm(d) < 1e-9:
+            d = np.cross(normal, [0.0, 1.0, 0.0])
+    M = frame(d, normal, (p0 + p1) / 2)
+    half = np.array([float(np.linalg.norm(p1 - p0)) / 2 + pad, width / 2, thickness / 2])
+    signs = np.array([[i >> 2 & 1, i >> 1 & 1, i & 1] for i in range(8)]) * 2.0 - 1.0
+    return (signs * half) @ M[:3, :3].T + M[:3, 3]
+
+
 def cylinder(p0, p1, radius: float) -> Part:
     """A cylinder of ``radius`` from ``p0`` to ``p1`` (3,) each."""
     p0, p1 = np.asarray(p0, float), np.asarray(p1, float)

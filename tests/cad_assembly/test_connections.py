@@ -118,6 +118,31 @@ def test_waving_flag_arm_is_driven_from_beside_it_not_carved(tmp_path, data, par
 
 
 @pytest.mark.slow
+def test_a_connector_beside_a_rod_run_up_to_the_slot_clears_the_rod_and_its_arm(tmp_path):
+    """The waving flag's spec seed on 2026-12-22: the arm is too near the top plate for a post,
+    so the rod runs up to the slot, its handle 1 mm off the rod's axis by a short arm. The
+    connector went on the rod's side (0.7 mm into the rod, 24 mm³); on the other side the arm's
+    end corners still reached 0.2 mm past its clearance (8.9 mm³). It now goes on the side the
+    rod and arm reach less far, clear of both."""
+    import json
+
+    from cadtoy.cad import rebuild
+    from cadtoy.cad.build import build_assembly
+
+    data = json.loads((DATA / "waving-flag-rod-to-slot.mechanism.json").read_text())
+    data["spec_path"] = str(Path(__file__).resolve().parents[2] / "examples" / "waving-flag"
+                            / "toy.yaml")
+    mech = tmp_path / "mechanism.json"
+    mech.write_text(json.dumps(data))
+    toy, d, evaluation = rebuild.load(mech)
+    asm, ctx, meshes, failed = build_assembly(toy, d, evaluation.sim)
+    part = "ellipse_cam-1"
+    assert part not in ctx.slotted and part in ctx.near_pin  # the rod runs up to the slot
+    assert _clash(asm, meshes, range(toy.frames), f"{part}-follower", f"{part}-connector") < 0.05
+    assert all(v <= 0 for v in _kinematics(asm, [part]).values())
+
+
+@pytest.mark.slow
 def test_an_arm_from_an_offset_rod_to_its_post_passes_under_the_connector(tmp_path):
     """The crocodile's jaw cam (its spec seed's design on 2026-12-13): the handle sits 24.6 mm
     along x and 6.2 mm along z from the follower's rod, so the arm running straight from the
