@@ -32,6 +32,23 @@ def _clash(asm, meshes, frames, a: str, b: str) -> float:
     return worst
 
 
+def _built(tmp_path, data: str, example: str):
+    """(toy, design, assembly, context, meshes, failed checks) of a stored design of an
+    example, its spec path pointed at the checkout's."""
+    import json
+
+    from cadtoy.cad import rebuild
+    from cadtoy.cad.build import build_assembly
+
+    stored = json.loads((DATA / data).read_text())
+    stored["spec_path"] = str(Path(__file__).resolve().parents[2] / "examples" / example
+                              / "toy.yaml")
+    mech = tmp_path / "mechanism.json"
+    mech.write_text(json.dumps(stored))
+    toy, d, evaluation = rebuild.load(mech)
+    return (toy, d, *build_assembly(toy, d, evaluation.sim))
+
+
 def _walls(asm, names, printer) -> dict:
     from part_templates.checks import check_walls
 
@@ -90,18 +107,7 @@ def test_rod_is_one_solid_when_the_coupler_lies_behind_the_crank_eye(tmp_path):
     # through the plate's square hole (issue 7)
     ("waving-flag-under-plate.mechanism.json", "ellipse_cam-3", True)])
 def test_waving_flag_arm_is_driven_from_beside_it_not_carved(tmp_path, data, part, under):
-    import json
-
-    from cadtoy.cad import rebuild
-    from cadtoy.cad.build import build_assembly
-
-    data = json.loads((DATA / data).read_text())
-    data["spec_path"] = str(Path(__file__).resolve().parents[2] / "examples" / "waving-flag"
-                            / "toy.yaml")
-    mech = tmp_path / "mechanism.json"
-    mech.write_text(json.dumps(data))
-    toy, d, evaluation = rebuild.load(mech)
-    asm, ctx, meshes, failed = build_assembly(toy, d, evaluation.sim)
+    toy, d, asm, ctx, meshes, failed = _built(tmp_path, data, "waving-flag")
     assert not failed
     assert part in ctx.slotted, asm.notes  # the arm-and-post route
     assert ctx.slotted[part].get("under", False) == under
@@ -124,18 +130,8 @@ def test_a_connector_beside_a_rod_run_up_to_the_slot_clears_the_rod_and_its_arm(
     connector went on the rod's side (0.7 mm into the rod, 24 mm³); on the other side the arm's
     end corners still reached 0.2 mm past its clearance (8.9 mm³). It now goes on the side the
     rod and arm reach less far, clear of both."""
-    import json
-
-    from cadtoy.cad import rebuild
-    from cadtoy.cad.build import build_assembly
-
-    data = json.loads((DATA / "waving-flag-rod-to-slot.mechanism.json").read_text())
-    data["spec_path"] = str(Path(__file__).resolve().parents[2] / "examples" / "waving-flag"
-                            / "toy.yaml")
-    mech = tmp_path / "mechanism.json"
-    mech.write_text(json.dumps(data))
-    toy, d, evaluation = rebuild.load(mech)
-    asm, ctx, meshes, failed = build_assembly(toy, d, evaluation.sim)
+    toy, d, asm, ctx, meshes, failed = _built(tmp_path, "waving-flag-rod-to-slot.mechanism.json",
+                                              "waving-flag")
     part = "ellipse_cam-1"
     assert part not in ctx.slotted and part in ctx.near_pin  # the rod runs up to the slot
     assert _clash(asm, meshes, range(toy.frames), f"{part}-follower", f"{part}-connector") < 0.05
@@ -149,18 +145,8 @@ def test_an_arm_from_an_offset_rod_to_its_post_passes_under_the_connector(tmp_pa
     rod to the post beside the jaw passes under the slotted connector, 6-12 mm from the handle
     (it went 0.9 mm into it, 4.9 mm³, when its drop was measured along a path by way of the
     handle instead)."""
-    import json
-
-    from cadtoy.cad import rebuild
-    from cadtoy.cad.build import build_assembly
-
-    data = json.loads((DATA / "crocodile-offset-arm.mechanism.json").read_text())
-    data["spec_path"] = str(Path(__file__).resolve().parents[2] / "examples"
-                            / "crocodile-feeding" / "toy.yaml")
-    mech = tmp_path / "mechanism.json"
-    mech.write_text(json.dumps(data))
-    toy, d, evaluation = rebuild.load(mech)
-    asm, ctx, meshes, failed = build_assembly(toy, d, evaluation.sim)
+    toy, d, asm, ctx, meshes, failed = _built(tmp_path, "crocodile-offset-arm.mechanism.json",
+                                              "crocodile-feeding")
     assert not failed
     part = "snail_cam-1"
     assert part in ctx.slotted and np.hypot(d.part(part).part.ox, d.part(part).part.oz) > 20
