@@ -1,14 +1,18 @@
 """Synthesis per bundled example at the paper's 3000 iterations (median of
 ``CADTOY_BENCH_REPEATS`` runs), beside the paper's Table 2 times (2012 quad-core), the CAD
 seconds and failed CAD checks of each result, and the convergence plot of the paper's Figure 6.
+Each toy's runs are timed in a fresh process of their own, as ``cadtoy synth`` runs a toy (in
+one process after the other toys' syntheses, lazy-drawer-2 took 3.51-3.57 s where it took
+3.17-3.32 s first; after their CAD too, the same code measured 4.44 and 4.70 s).
 ``CADTOY_BENCH_CAD=0`` skips the CAD."""
 
 from __future__ import annotations
 
-import gc
+import multiprocessing
 import os
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -42,24 +46,28 @@ def parts_list(design) -> str:
     return ", ".join(f"{n} {t}" for t, n in sorted(counts.items()))
 
 
+def timed(spec: Path):
+    """(wall s, cpu s) of each of ``REPEATS`` syntheses of the toy at ``spec`` (the same seed
+    gives the same design each time) and the last one's result."""
+    toy = load_toy(spec)
+    runs = []
+    for _ in range(REPEATS):
+        start, cpu = time.perf_counter(), time.process_time()
+        s = synthesize(toy, toy.options.seed, ITERATIONS, progress=False)
+        runs.append((time.perf_counter() - start, time.process_time() - cpu))
+    return runs, s
+
+
 def run() -> list[dict]:
     rows = []
+    spawn = multiprocessing.get_context("spawn")  # a fresh interpreter: not a copy of this one
     for name, paper in PAPER_SECONDS.items():
         spec = ROOT / "examples" / name / "toy.yaml"
         if not spec.exists():
             continue
         toy = load_toy(spec)
-        runs = []  # (wall s, cpu s) per repeat; the same seed gives the same design each time
-        # the CAD of the toys before leaves ~400 000 objects in this process, which the garbage
-        # collector would walk again and again (lazy-drawer-2 7% slower): a `cadtoy synth`
-        # searches before it builds any CAD, so they are frozen out of the collector's way
-        gc.collect()
-        gc.freeze()
-        for _ in range(REPEATS):
-            start, cpu = time.perf_counter(), time.process_time()
-            s = synthesize(toy, toy.options.seed, ITERATIONS, progress=False)
-            runs.append((time.perf_counter() - start, time.process_time() - cpu))
-        gc.unfreeze()
+        with ProcessPoolExecutor(1, mp_context=spawn) as pool:
+            runs, s = pool.submit(timed, spec).result()
         seconds, cpu = (float(np.median(x)) for x in zip(*runs, strict=True))
         spread = max(r[0] for r in runs) - min(r[0] for r in runs)
         errors = s.best.sim.errors() if s.best.sim is not None else {}
