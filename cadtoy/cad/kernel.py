@@ -29,6 +29,22 @@ def located(shape, M: np.ndarray):
 def bar(p0, p1, width: float, thickness: float, normal, pad: float = 0.0) -> Part:
     """A box from ``p0`` to ``p1`` (3,) each, ``thickness`` along ``normal`` (made
     perpendicular), ``width`` across, ``pad`` added at both ends."""
+    M, length = _bar_frame(p0, p1, normal)
+    return located(Box(length + 2 * pad, width, thickness), M)
+
+
+def bar_corners(p0, p1, width: float, thickness: float, normal, pad: float = 0.0
+                ) -> np.ndarray:
+    """(8, 3) the corners of `bar`'s box."""
+    M, length = _bar_frame(p0, p1, normal)
+    half = np.array([length / 2 + pad, width / 2, thickness / 2])
+    signs = np.array([[i >> 2 & 1, i >> 1 & 1, i & 1] for i in range(8)]) * 2.0 - 1.0
+    return (signs * half) @ M[:3, :3].T + M[:3, 3]
+
+
+def _bar_frame(p0, p1, normal) -> tuple[np.ndarray, float]:
+    """(4, 4) a bar's frame (X from ``p0`` to ``p1``, Z along ``normal``, at the midpoint; X
+    across ``normal`` when the points coincide) and its length, mm."""
     p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
     d = p1 - p0
     length = float(np.linalg.norm(d))
@@ -36,23 +52,7 @@ def bar(p0, p1, width: float, thickness: float, normal, pad: float = 0.0) -> Par
         d, length = np.cross(normal, [1.0, 0.0, 0.0]), 0.0
         if np.linalg.norm(d) < 1e-9:
             d = np.cross(normal, [0.0, 1.0, 0.0])
-    M = frame(d, normal, (p0 + p1) / 2)
-    return located(Box(length + 2 * pad, width, thickness), M)
-
-
-def bar_corners(p0, p1, width: float, thickness: float, normal, pad: float = 0.0
-                ) -> np.ndarray:
-    """(8, 3) the corners of `bar`'s box."""
-    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
-    d = p1 - p0
-    if float(np.linalg.norm(d)) < 1e-9:
-        d = np.cross(normal, [1.0, 0.0, 0.0])
-        if np.linalg.norm(d) < 1e-9:
-            d = np.cross(normal, [0.0, 1.0, 0.0])
-    M = frame(d, normal, (p0 + p1) / 2)
-    half = np.array([float(np.linalg.norm(p1 - p0)) / 2 + pad, width / 2, thickness / 2])
-    signs = np.array([[i >> 2 & 1, i >> 1 & 1, i & 1] for i in range(8)]) * 2.0 - 1.0
-    return (signs * half) @ M[:3, :3].T + M[:3, 3]
+    return frame(d, normal, (p0 + p1) / 2), length
 
 
 def cylinder(p0, p1, radius: float) -> Part:

@@ -63,13 +63,19 @@ def handle_targets(toy: Toy) -> dict[str, HandleMotion]:
     its component's target motion (in the parent's frame for a decomposed component)."""
     out = {}
     for h in toy.handles:
-        comp = toy.component(h.component)
-        motion = comp.motion
-        if h.component in toy.options.decompose:
-            motion = toy.component(comp.parent).motion.inverse().compose(motion)
+        motion = target_motion(toy, h)
         rotations = motion.R if h.connection == "rigid" else None
         out[h.component] = HandleMotion(motion.apply(h.point[None])[:, 0], rotations)
     return out
+
+
+def target_motion(toy: Toy, handle: Handle) -> RigidMotion:
+    """The target motion of the handle's component: world, or in the parent's frame-0
+    coordinates for a decomposed component."""
+    comp = toy.component(handle.component)
+    if handle.component in toy.options.decompose:
+        return toy.component(comp.parent).motion.inverse().compose(comp.motion)
+    return comp.motion
 
 
 def simulate(

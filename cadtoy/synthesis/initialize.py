@@ -12,10 +12,9 @@ from fractions import Fraction
 import numpy as np
 
 from cadtoy.analysis import Analysis, analyze_toy
-from cadtoy.kinematics import decompose, needs_decomposition, slot_drive
+from cadtoy.kinematics import decompose, needs_decomposition, slot_drive, target_motion
 from cadtoy.mechanisms.base import FAB, Part
 from cadtoy.mechanisms.fitting import BAD, FitResult, candidates_for, fit_part
-from cadtoy.rigid import RigidMotion
 from cadtoy.spec.model import Handle, Toy
 from cadtoy.synthesis.collision import Body, pair_depth, proxy_aabbs
 from cadtoy.synthesis.design import AxisState, Design, PlacedPart
@@ -63,14 +62,6 @@ def part_target(toy: Toy, handle: Handle, point: np.ndarray) -> np.ndarray:
     """(N, 3) trajectory of ``point`` (frame 0) carried by the handle component's target motion:
     world, or the parent's frame-0 coordinates for a decomposed component."""
     return target_motion(toy, handle).apply(np.asarray(point, float)[None])[:, 0]
-
-
-def target_motion(toy: Toy, handle: Handle) -> RigidMotion:
-    """The handle component's target motion that `part_target` applies."""
-    comp = toy.component(handle.component)
-    if handle.component in toy.options.decompose:
-        return toy.component(comp.parent).motion.inverse().compose(comp.motion)
-    return comp.motion
 
 
 def _options(toy: Toy, handle: Handle, analysis: Analysis) -> list[tuple[str, np.ndarray]]:

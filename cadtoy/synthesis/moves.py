@@ -11,12 +11,13 @@ from functools import cache
 import numpy as np
 from numpy.linalg import _umath_linalg
 
+from cadtoy.kinematics import target_motion
 from cadtoy.mechanisms.base import Part
 from cadtoy.mechanisms.fitting import CANDIDATES, candidates_for, fit_part
 from cadtoy.rigid import RigidMotion
 from cadtoy.spec.model import Toy
 from cadtoy.synthesis.design import AxisState, Design, PlacedPart
-from cadtoy.synthesis.initialize import REFIT_FRAMES, belt_room, target_motion
+from cadtoy.synthesis.initialize import REFIT_FRAMES, belt_room
 
 ANGLE_STEP = np.radians(15.0)  # δ_s for angles (paper 5.4)
 LENGTH_STEP = 1.0 / 20.0  # δ_s for lengths, of the box diagonal
